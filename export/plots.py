@@ -1,0 +1,160 @@
+"""PNG plots of the conjugate solution (matplotlib, headless).
+
+* ``ced.png``: conjugate existent domains, phi1 against s, both domains and three segments,
+  exact principle solid, approximate dashed.
+* ``ctp.png``: the CTP pieces in the CS frame with the fitted CS arcs and their tangent, next
+  to the FS tooth at the major axis.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from strainwave.profiles import SEGMENTS, ConjugateResult, solve
+
+from .solution import fit_flank
+
+if TYPE_CHECKING:
+    from strainwave.profiles.fitting import CSFlank
+
+    from .design import Design
+
+__all__ = ["plot_ced", "plot_ctp", "write_solution_plots"]
+
+_SEGMENT_COLOURS = {"convex": "tab:blue", "tangent": "tab:green", "concave": "tab:red"}
+_PRINCIPLE_STYLE = {"exact": "-", "approximate": "--"}
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_ced(results: dict[str, ConjugateResult], path: Path) -> Path:
+    """phi1 (deg) against s (mm) for each principle in ``results`` ("exact", "approximate")."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8, 5.5), layout="constrained")
+    for principle, result in results.items():
+        for domain in result.domains:
+            for piece in domain.pieces:
+                if piece.size == 0:
+                    continue
+                label = f"{principle}: {piece.segment}" if domain.name == "CED-1" else None
+                ax.plot(piece.s, np.degrees(piece.phi1), _PRINCIPLE_STYLE[principle],
+                        color=_SEGMENT_COLOURS[piece.segment], lw=1.6, label=label)
+        for domain in result.domains:
+            pieces = [p for p in domain.pieces if p.size]
+            if principle == "exact" and pieces:
+                mid = pieces[1] if len(pieces) > 1 else pieces[0]
+                k = mid.size // 2
+                ax.annotate(domain.name, (mid.s[k], math.degrees(mid.phi1[k])),
+                            xytext=(12, -4 if domain.name == "CED-1" else 10),
+                            textcoords="offset points", fontsize=11, weight="bold")
+    for b in next(iter(results.values())).profile.breakpoints[1:3]:
+        ax.axvline(b, color="0.75", lw=0.8, zorder=0)
+    ax.set_xlabel("arc length s on the FS right flank, tip A to root D (mm)")
+    ax.set_ylabel("conjugate angle φ1 from the WG major axis (deg)")
+    ax.set_title("Conjugate existent domains (solid: exact, dashed: approximate)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=2, loc="lower left")
+    return _save(fig, path)
+
+
+def plot_ctp(results: dict[str, ConjugateResult], flanks: dict[str, "CSFlank | None"],
+             path: Path) -> Path:
+    """Left: CTP pieces in the CS frame with the fitted CS flank and the FS tooth at the major
+    axis. Right: normal deviation (um) of every piece from the fitted exact CS flank."""
+    plt = _pyplot()
+    fig, (ax, dev_ax) = plt.subplots(1, 2, figsize=(13, 7.5), layout="constrained",
+                                     width_ratios=(1, 1.25))
+    exact = results.get("exact") or next(iter(results.values()))
+    flank = flanks.get("exact")
+    # The FS tooth (both flanks) at the major axis, phi1 = 0, for orientation.
+    s = np.linspace(0, exact.profile.length, 200)
+    right = exact.profile.point(s)
+    tooth = np.r_[right[::-1] * [-1, 1], right]
+    placed = exact.model.transform(np.zeros(len(tooth)), tooth)
+    ax.plot(placed[:, 0], placed[:, 1], color="0.6", lw=0.8, label="FS tooth at φ1 = 0")
+    if flank is not None:
+        span = (float(np.hypot(*flank.tip_point)), float(np.hypot(*flank.root_point)))
+        for fit, start, end in ((flank.concave, flank.root_point, flank.tangent_start),
+                                (flank.convex, flank.tangent_end, flank.tip_point)):
+            a0 = math.atan2(*(start - fit.center)[::-1])
+            a1 = a0 + math.remainder(math.atan2(*(end - fit.center)[::-1]) - a0, 2 * math.pi)
+            t = np.linspace(a0, a1, 100)
+            ax.plot(fit.center[0] + fit.radius * np.cos(t), fit.center[1] + fit.radius * np.sin(t),
+                    color="k", lw=5, alpha=0.2)
+        ax.plot(*np.c_[flank.tangent_start, flank.tangent_end], color="k", lw=5, alpha=0.2,
+                label="fitted CS flank (exact): arcs + tangent")
+    for principle, result in results.items():
+        for domain in result.domains:
+            for piece in domain.pieces:
+                if piece.size == 0:
+                    continue
+                ls = ("-" if domain.name == "CED-1" else ":") if principle == "exact" else "--"
+                label = f"{principle} {domain.name}: {piece.segment}"
+                ax.plot(piece.points[:, 0], piece.points[:, 1], ls, lw=1.4,
+                        color=_SEGMENT_COLOURS[piece.segment],
+                        alpha=1.0 if principle == "exact" else 0.6, label=label)
+                if flank is not None:
+                    radius = np.hypot(*piece.points.T)
+                    deviation = flank.signed_distance(piece.points) * 1e3
+                    # Only where the flank spans this radius: a distance to an end point is
+                    # not a normal deviation.
+                    deviation[(radius < span[0]) | (radius > span[1])] = np.nan
+                    dev_ax.plot(deviation, radius, ls, lw=1.4,
+                                color=_SEGMENT_COLOURS[piece.segment],
+                                alpha=1.0 if principle == "exact" else 0.6)
+    ax.set_aspect("equal")
+    ax.set_xlim(0.05, 0.55)
+    ax.set_ylim(24.93, 25.95)
+    ax.set_xlabel("x2, CS frame (mm)")
+    ax.set_ylabel("y2, CS frame (mm)")
+    ax.set_title("CS conjugate tooth profiles, right flank\n"
+                 "exact: solid CED-1, dotted CED-2; approximate: dashed")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    dev_ax.axvline(0, color="k", lw=0.8)
+    dev_ax.set_xlim(-3, 3)
+    dev_ax.set_xlabel("normal deviation from the fitted exact CS flank (um, + into the tooth space)")
+    dev_ax.set_ylabel("distance from the gear centre (mm)")
+    dev_ax.set_title("Deviation of each CTP piece from the fitted exact CS flank\n"
+                     "(over the flank's radial span, tip to root)")
+    dev_ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def _save(fig, path: Path) -> Path:
+    """Write the PNG atomically (temporary file in the same folder, then rename)."""
+    plt = _pyplot()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            fig.savefig(handle, format="png", dpi=110)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    finally:
+        plt.close(fig)
+    return path
+
+
+def write_solution_plots(design: "Design", folder: Path, method: str = "kinematic") -> list[Path]:
+    """Solve both principles and write ``ced.png`` and ``ctp.png`` into ``folder``."""
+    results = {p: solve(design.gear, p, method, design.solver) for p in ("exact", "approximate")}
+    flanks = {p: fit_flank(r)[0] for p, r in results.items()}
+    folder = Path(folder)
+    return [plot_ced(results, folder / "ced.png"), plot_ctp(results, flanks, folder / "ctp.png")]
