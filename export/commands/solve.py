@@ -1,0 +1,56 @@
+"""``strainwave solve``: the conjugate principle of a design, as a table or JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from .common import add_design_arguments, fail
+
+NAME = "solve"
+HELP = "solve the conjugate principle: CEDs, CTPs, CS arcs"
+DESCRIPTION = ("Solve the exact or approximate conjugate principle of a design (the paper's "
+               "reference gear without a file).")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_design_arguments(parser)
+    parser.add_argument("--principle", choices=("exact", "approximate"), default="exact")
+    parser.add_argument("--method", choices=("kinematic", "envelope"), default="kinematic")
+    parser.add_argument("--json", action="store_true", help="print one JSON object to stdout")
+    parser.add_argument("--plots", type=Path, metavar="DIR",
+                        help="also write ced.png and ctp.png (both principles) into DIR")
+
+
+def run(args: argparse.Namespace) -> int:
+    from strainwave.profiles import solve
+
+    from ..design import DesignFileError, load_design
+    from ..solution import fit_flank, solution_table, solution_to_dict
+
+    started = time.perf_counter()
+    try:
+        design = load_design(args.design, args.overrides, args.preset)
+    except DesignFileError as err:
+        return fail(str(err))
+    if args.plots is not None and args.plots.exists() and not args.plots.is_dir():
+        return fail(f"--plots {str(args.plots)!r}: exists and is not a folder")
+    result = solve(design.gear, args.principle, args.method, design.solver)
+    flank, flank_message = fit_flank(result)
+    if args.plots is not None:
+        from ..plots import write_solution_plots
+
+        written = write_solution_plots(design, args.plots, args.method)
+        print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
+    if args.json:
+        data = solution_to_dict(result, flank, flank_message, time.perf_counter() - started)
+        data["design"] = design.name
+        json.dump(data, sys.stdout, allow_nan=False)
+        sys.stdout.write("\n")
+    else:
+        print(f"design: {design.name}")
+        print(solution_table(result, flank, flank_message))
+    return 0
