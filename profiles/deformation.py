@@ -281,12 +281,14 @@ class ApproximateDeformation(DeformationModel):
 
     def __init__(self, gear: GearParams, tolerances: Tolerances = DEFAULT_TOLERANCES) -> None:
         super().__init__(gear, tolerances)
-        self._integral_w = _EvenPeriodicIntegral(lambda phi: self.curve.radius(phi)[0]
-                                                 - self.neutral_radius)
+        # Integrate rho itself, not w = rho - r_m: w carries the rounding noise of r_m
+        # (eps * r_m), which for a small w0 stays above any relative test on w's spectrum.
+        self._integral_rho = _EvenPeriodicIntegral(lambda phi: self.curve.radius(phi)[0])
 
     def tangential_displacement(self, phi: np.ndarray) -> np.ndarray:
         """v(phi) = -integral_0^phi w (inextensibility, v' = -w) (mm)."""
-        return -self._integral_w(phi)
+        phi = np.asarray(phi, dtype=float)
+        return self.neutral_radius * phi - self._integral_rho(phi)
 
     def q_of_phi(self, phi: np.ndarray) -> np.ndarray:
         return np.asarray(phi, dtype=float)
