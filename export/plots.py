@@ -158,3 +158,84 @@ def write_solution_plots(design: "Design", folder: Path, method: str = "kinemati
     flanks = {p: fit_flank(r)[0] for p, r in results.items()}
     folder = Path(folder)
     return [plot_ced(results, folder / "ced.png"), plot_ctp(results, flanks, folder / "ctp.png")]
+
+
+def plot_trajectory(analysis, path: Path) -> Path:
+    """FS tooth #1 in the CS tooth space while the WG turns 0 -> 90 deg, both principles, and
+    its clearance to the CS flank against the WG angle."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(16, 6.5), layout="constrained",
+                             width_ratios=(1, 1, 1.1))
+    for ax, principle in zip(axes[:2], ("exact", "approximate")):
+        tr = analysis.trajectories[principle]
+        curve = analysis.flank_curves[principle]
+        cs = curve.points
+        for side in (1.0, -1.0):
+            ax.plot(side * cs[:, 0], cs[:, 1], color="k", lw=2.2,
+                    label="CS flanks (fitted, active)" if side > 0 else None)
+        step = max(1, len(tr.wave_generator_angle) // 18)
+        cmap = plt.get_cmap("viridis")
+        for j in range(0, len(tr.wave_generator_angle), step):
+            colour = cmap(j / len(tr.wave_generator_angle))
+            outline = np.r_[tr.left_flank[j][::-1], tr.right_flank[j]]
+            ax.plot(outline[:, 0], outline[:, 1], color=colour, lw=0.8)
+        ax.plot(tr.tip_center[:, 0], tr.tip_center[:, 1], "r-", lw=1.5, label="tip centre path")
+        ax.set_aspect("equal")
+        ax.set_xlim(-0.75, 0.75)
+        ax.set_ylim(24.95, 26.0)
+        ax.set_xlabel("x2, CS frame (mm)")
+        ax.set_ylabel("y2, CS frame (mm)")
+        ax.set_title(f"{principle} principle: tooth #1, WG 0 to -90 deg\n"
+                     f"(outline every {math.degrees(abs(tr.wave_generator_angle[step])):.0f} deg,"
+                     " yellow = late)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="lower left")
+    ax = axes[2]
+    for principle, style in _PRINCIPLE_STYLE.items():
+        tr = analysis.trajectories[principle]
+        ax.plot(-np.degrees(tr.wave_generator_angle), tr.gap * 1e3, style, color="tab:blue",
+                label=f"{principle}")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xlabel("WG angle from the major axis (deg, on the right flank's side)")
+    ax.set_ylabel("clearance FS right flank to CS flank (um, symlog)")
+    ax.set_title("Clearance of tooth #1 during the WG quarter turn")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    return _save(fig, path)
+
+
+def plot_backlash(analysis, path: Path) -> Path:
+    """Normal and circumferential backlash per tooth, the four CS x kinematics combinations."""
+    from .analysis_report import COMBINATIONS
+
+    plt = _pyplot()
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14, 5.5), layout="constrained")
+    styles = {("exact", "exact"): ("tab:blue", "-o"), ("approximate", "approximate"): ("tab:red", "--s"),
+              ("approximate", "exact"): ("tab:orange", ":^"), ("exact", "approximate"): ("tab:green", "-.v")}
+    for combo in COMBINATIONS:
+        table = analysis.backlash[combo]
+        colour, style = styles[combo]
+        label = f"CS {combo[0]}, {combo[1]} kinematics"
+        ax.plot(table.tooth, table.normal * 1e3, style, color=colour, ms=4, label=label)
+        ax2.plot(table.tooth, table.circumferential * 1e3, style, color=colour, ms=4, label=label)
+    for a in (ax, ax2):
+        a.axhline(0, color="k", lw=0.8)
+        a.set_xlabel("FS tooth (1 = on the WG major axis, then along the engagement side)")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    ax.set_ylabel("normal backlash (um, < 0 interference)")
+    ax.set_title("Shortest signed distance FS flank to CS flank, WG at 0")
+    band = analysis.backlash["exact", "exact"].band
+    ax2.set_ylabel("circumferential backlash (um)")
+    ax2.set_title(f"Circumferential clearance, r = {band[0]:.3f} to {band[1]:.3f} mm")
+    return _save(fig, path)
+
+
+def write_analysis_plots(analysis, folder: Path) -> list[Path]:
+    """``ced.png``, ``ctp.png`` (with the active-point CS flank), ``trajectory.png`` and
+    ``backlash.png`` of a :class:`~strainwave.profiles.analysis.MeshingAnalysis`."""
+    folder = Path(folder)
+    return [plot_ced(analysis.results, folder / "ced.png"),
+            plot_ctp(analysis.results, analysis.flanks, folder / "ctp.png"),
+            plot_trajectory(analysis, folder / "trajectory.png"),
+            plot_backlash(analysis, folder / "backlash.png")]

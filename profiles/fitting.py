@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -24,7 +25,8 @@ from scipy.optimize import least_squares
 from .errors import DesignError
 from .solver import ConjugateResult
 
-__all__ = ["CircleFit", "fit_circle", "CSFlank", "synthesize_cs_flank", "polyline_deviation"]
+__all__ = ["CircleFit", "fit_circle", "CSFlank", "synthesize_cs_flank", "polyline_deviation",
+           "sample_cs_flank"]
 
 
 @dataclass(frozen=True)
@@ -143,12 +145,15 @@ class CSFlank:
         return np.where(on_arc, side, sign * ends)
 
 
-def synthesize_cs_flank(result: ConjugateResult) -> CSFlank:
+def synthesize_cs_flank(result: ConjugateResult,
+                        keep: Callable[[np.ndarray], np.ndarray] | None = None) -> CSFlank:
     """The paper's CS flank: fitted concave arc, common tangent, fitted convex arc.
 
     The concave arc is fitted to the CED-1 CTP of the FS convex arc, the convex arc to the
     CED-2 CTP of the FS convex arc. The flank starts on the concave circle at the CTP point
     farthest from the gear centre and ends on the convex circle at the nearest one.
+    ``keep(points) -> bool mask`` selects the CTP points to fit, e.g. only those on the swept
+    boundary (:func:`strainwave.profiles.swept.active_points`); default: all.
 
     Raises
     ------
@@ -158,6 +163,8 @@ def synthesize_cs_flank(result: ConjugateResult) -> CSFlank:
     """
     concave_ctp = result.piece("CED-1", "convex").points
     convex_ctp = result.piece("CED-2", "convex").points
+    if keep is not None:
+        concave_ctp, convex_ctp = concave_ctp[keep(concave_ctp)], convex_ctp[keep(convex_ctp)]
     for name, pts in (("CED-1 convex", concave_ctp), ("CED-2 convex", convex_ctp)):
         if len(pts) < 3:
             raise DesignError(f"the {name} CTP piece has {len(pts)} points: the CS flank "
@@ -218,3 +225,21 @@ def polyline_deviation(points: np.ndarray, curve: np.ndarray, outward: np.ndarra
     side_normal = 0.5 * (outward[:-1] + outward[1:])[k]
     sign = np.sign(np.einsum("mk,mk->m", points - foot[rows, k], side_normal))
     return np.where(np.isfinite(best), np.where(sign == 0, 1.0, sign) * best, np.nan)
+
+
+def sample_cs_flank(flank: CSFlank, spacing: float = 5e-5) -> np.ndarray:
+    """Points along the synthesised flank from root to tip, about ``spacing`` mm apart
+    (the chord sagitta at 5e-5 mm on a 0.5 mm arc is 6e-13 mm)."""
+    pieces = []
+    for circle, start, end in ((flank.concave, flank.root_point, flank.tangent_start),
+                               (flank.convex, flank.tangent_end, flank.tip_point)):
+        a0 = math.atan2(start[1] - circle.center[1], start[0] - circle.center[0])
+        span = math.remainder(math.atan2(end[1] - circle.center[1], end[0] - circle.center[0])
+                              - a0, 2 * math.pi)
+        n = max(int(abs(span) * circle.radius / spacing), 2)
+        angle = a0 + span * np.linspace(0.0, 1.0, n + 1)
+        pieces.append(circle.center + circle.radius * np.c_[np.cos(angle), np.sin(angle)])
+    n_line = max(int(flank.tangent_length / spacing), 2)
+    line = flank.tangent_start + np.linspace(0.0, 1.0, n_line + 1)[:, None] * (
+        flank.tangent_end - flank.tangent_start)
+    return np.vstack([pieces[0], line[1:], pieces[1][1:]])

@@ -1,0 +1,330 @@
+"""The region swept by the FS tooth in the CS frame, and which CTP pieces can be CS flank.
+
+Over a whole WG turn every FS tooth passes through every CS tooth space in the same relative
+motion, so in the frame of CS tooth space #1 (the CS frame of errata 4) the swept region is
+the union of the FS tooth placed at every solver parameter q in [-90, 90) deg (the other half
+turn repeats it one CS pitch further). Its right boundary is what the right CS flank may be at
+most: material inside the region would be cut away by the FS (errata 6).
+
+The boundary is computed in polar form: for each radius r the most clockwise polar angle
+theta_edge(r) that the right half of the tooth (tip-flat half and right flank) reaches over
+all placements. Angles are polar angles from +Y, counter-clockwise positive, so the right
+flank lies at theta < 0 and "inside the region" is theta > theta_edge(r).
+
+A CTP point always lies in the closed region (the FS passes through it at its conjugate
+position); a piece whose points lie deeper inside than the tolerance is ``undercut``: the CS
+cannot keep it. A piece on the boundary is ``active``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .deformation import DeformationModel, to_cs_frame
+from .solver import ConjugateResult, CTPPiece
+from .tooth import DCAProfile
+
+__all__ = ["SweptBoundary", "swept_boundary", "PieceClass", "classify_piece", "classify_pieces",
+           "polar_angle", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM", "active_points"]
+
+#: A CTP point deeper than this inside the swept region is undercut (0.1 um).
+UNDERCUT_TOLERANCE_MM = 1e-4
+
+BoundarySource = Literal["tip flat", "tip corner", "convex", "tangent", "concave", "root corner"]
+
+
+def polar_angle(points: np.ndarray) -> np.ndarray:
+    """Polar angle of CS-frame points from +Y, counter-clockwise positive (rad)."""
+    return np.arctan2(-points[..., 0], points[..., 1])
+
+
+@dataclass(frozen=True)
+class SweptBoundary:
+    """Right boundary of the swept region, sampled at increasing radii.
+
+    Attributes
+    ----------
+    radius : (k,) radii (mm)
+    angle : (k,) theta_edge(r), the most clockwise polar angle reached (rad)
+    q : (k,) solver parameter of the placement that reaches it (rad)
+    s : (k,) FS arc length that reaches it (mm); -1 on the tip flat
+    source : (k,) which part of the FS tooth forms the boundary there
+    """
+
+    radius: np.ndarray
+    angle: np.ndarray
+    q: np.ndarray
+    s: np.ndarray
+    source: np.ndarray
+
+    @property
+    def points(self) -> np.ndarray:
+        """Boundary points in the CS frame (mm)."""
+        return np.stack([-self.radius * np.sin(self.angle), self.radius * np.cos(self.angle)], -1)
+
+    def angle_at(self, radius: np.ndarray) -> np.ndarray:
+        """theta_edge at ``radius`` (NaN outside the sampled range)."""
+        return np.interp(radius, self.radius, self.angle, left=np.nan, right=np.nan)
+
+    def depth(self, points: np.ndarray) -> np.ndarray:
+        """Normal depth (mm) of CS-frame points inside the region; < 0 outside, NaN off range.
+
+        The circumferential depth r (theta - theta_edge) is turned into a normal depth with the
+        boundary's slope in the (r, r theta) plane.
+        """
+        r = np.hypot(points[..., 0], points[..., 1])
+        theta = polar_angle(points)
+        circumferential = r * (theta - self.angle_at(r))
+        slope = np.interp(r, self.radius, np.gradient(self.radius * self.angle, self.radius),
+                          left=np.nan, right=np.nan)
+        return circumferential / np.sqrt(1.0 + slope**2)
+
+    def runs(self, source: str, bridge: int = 3) -> list[tuple[float, float]]:
+        """Radial ranges (mm) over which ``source`` forms the boundary; interruptions of fewer
+        than ``bridge`` samples are bridged (near the tip corner the refined crossing
+        alternates between the corner itself and the first microns of the convex arc)."""
+        mask = self.source == source
+        edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(int), 0]))
+        runs = [[a, b - 1] for a, b in zip(edges[::2], edges[1::2])]
+        merged: list[list[int]] = []
+        for run in runs:
+            if merged and run[0] - merged[-1][1] <= bridge:
+                merged[-1][1] = run[1]
+            else:
+                merged.append(run)
+        return [(float(self.radius[a]), float(self.radius[b])) for a, b in merged]
+
+
+def swept_boundary(model: DeformationModel, profile: DCAProfile, radii: np.ndarray,
+                   placements: int = 721, samples: int = 600, refine_points: int = 17,
+                   refine_levels: int = 3) -> SweptBoundary:
+    """The right boundary of the region swept by the FS tooth over a whole WG turn.
+
+    Parameters
+    ----------
+    model : the deformation model that places the tooth (exact or approximate kinematics)
+    profile : the FS tooth
+    radii : increasing radii (mm) at which to sample the boundary; radii that no placement
+        of the tooth reaches are dropped
+    placements, samples : the coarse search: a grid of the solver parameter over
+        [-90, 90) deg and the flank as a polyline of ``samples`` chords
+    refine_points, refine_levels : each level evaluates the exact crossing (flank by
+        bisection on s, tip flat in closed form) at ``refine_points`` parameters across the two
+        grid steps around the best one, and keeps the best; 3 levels of 17 shrink the step
+        512-fold (0.25 deg -> 0.0005 deg). A parabola is not used: where the tip corner forms
+        the boundary the minimum over q is a kink and a parabola overshoots it.
+    """
+    radii = np.asarray(radii, dtype=float)
+    q_grid = np.linspace(-math.pi / 2, math.pi / 2, placements, endpoint=False)
+    s = np.linspace(0.0, profile.length, samples)
+    flank = to_cs_frame(model.kinematics(q_grid[:, None]), profile.point(s)[None, :, :])
+    theta_at, _ = _flank_crossings(flank, s, radii)
+    theta_at = np.minimum(theta_at, _flat_crossings(model, profile, q_grid[:, None], radii[None, :])[0])
+    best = np.argmin(theta_at, axis=0)
+    reached = np.isfinite(theta_at[best, np.arange(radii.size)])
+    radii = radii[reached]
+    q_best = q_grid[best[reached]]
+    step = q_grid[1] - q_grid[0]
+    offsets = np.linspace(-1.0, 1.0, refine_points)
+    for _ in range(refine_levels):
+        q_try = q_best[:, None] + step * offsets[None, :]
+        theta, _ = _exact_crossings(model, profile, q_try, radii[:, None])
+        pick = np.argmin(theta, axis=1)
+        q_best = q_try[np.arange(radii.size), pick]
+        step *= 2.0 / (refine_points - 1)
+    theta, s_best = _exact_crossings(model, profile, q_best, radii)
+    return SweptBoundary(radius=radii, angle=theta, q=q_best, s=s_best,
+                         source=_sources(profile, s_best))
+
+
+def _flat_crossings(model: DeformationModel, profile: DCAProfile, q: np.ndarray,
+                    radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Most clockwise crossing of the tip flat with each circle, in closed form.
+
+    The flat runs from the tip centre (0, H) to A (x_A, H): C + u d with d = R(beta) (1, 0),
+    u in [0, x_A]. ``q`` and ``radii`` broadcast; returns (theta, s = -1) with +inf where the
+    flat does not reach the radius.
+    """
+    kin = model.kinematics(q)
+    tip_a = profile.point(0.0)
+    centre = to_cs_frame(kin, np.array([0.0, tip_a[1]]))
+    dx, dy = np.cos(kin.beta), np.sin(kin.beta)
+    cd = centre[..., 0] * dx + centre[..., 1] * dy
+    disc = cd**2 - (centre[..., 0] ** 2 + centre[..., 1] ** 2) + radii**2
+    root = np.sqrt(np.where(disc >= 0, disc, 0.0))
+    theta = np.full(np.broadcast(q, radii).shape, np.inf)
+    for u in (-cd - root, -cd + root):
+        valid = (disc >= 0) & (u >= 0) & (u <= tip_a[0])
+        u = np.where(valid, u, 0.0)
+        pts = np.stack([centre[..., 0] + u * dx, centre[..., 1] + u * dy], -1)
+        theta = np.minimum(theta, np.where(valid, polar_angle(pts), np.inf))
+    return theta, np.full(theta.shape, -1.0)
+
+
+def _exact_crossings(model: DeformationModel, profile: DCAProfile, q: np.ndarray,
+                     radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Most clockwise point of the right half of the tooth at each radius, per (q, radius).
+
+    The flank crossing is found by bisection on s (the radius falls monotonically from A to
+    D), 52 halvings: to rounding. Returns (theta, s) with s = -1 on the tip flat.
+    """
+    q, radii = np.broadcast_arrays(np.asarray(q, dtype=float), np.asarray(radii, dtype=float))
+    kin = model.kinematics(q)
+
+    def radius_at(s_val: np.ndarray) -> np.ndarray:
+        pts = to_cs_frame(kin, profile.point(s_val.ravel()).reshape(s_val.shape + (2,)))
+        return np.hypot(pts[..., 0], pts[..., 1])
+
+    lo = np.zeros(q.shape)
+    hi = np.full(q.shape, profile.length)
+    on_flank = (radius_at(lo) >= radii) & (radius_at(hi) <= radii)
+    for _ in range(52):
+        mid = 0.5 * (lo + hi)
+        outside = radius_at(mid) > radii      # still above the circle: go towards D
+        lo = np.where(outside, mid, lo)
+        hi = np.where(outside, hi, mid)
+    s_cross = 0.5 * (lo + hi)
+    pts = to_cs_frame(kin, profile.point(s_cross.ravel()).reshape(s_cross.shape + (2,)))
+    theta = np.where(on_flank, polar_angle(pts), np.inf)
+    s_cross = np.where(on_flank, s_cross, np.nan)
+    flat_theta, flat_s = _flat_crossings(model, profile, q, radii)
+    use_flat = flat_theta < theta
+    return np.where(use_flat, flat_theta, theta), np.where(use_flat, flat_s, s_cross)
+
+
+def _flank_crossings(flank: np.ndarray, s: np.ndarray,
+                     radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Polar angle and arc length where each placed flank (placements, samples, 2) crosses
+    each circle of ``radii``: the chord that brackets the radius, intersected exactly.
+
+    The radius falls monotonically along the flank from A to D (checked); +inf / NaN where a
+    placement does not reach a radius.
+    """
+    r = np.hypot(flank[..., 0], flank[..., 1])
+    if np.any(np.diff(r, axis=1) >= 0):
+        raise ValueError("the placed flank is not monotone in radius from tip to root; the "
+                         "polar swept-boundary construction does not apply to this design")
+    placements = flank.shape[0]
+    theta_at = np.full((placements, radii.size), np.inf)
+    s_at = np.full((placements, radii.size), np.nan)
+    for j in range(placements):
+        rj = r[j, ::-1]                       # increasing, D -> A
+        k = np.searchsorted(rj, radii)        # rj[k-1] < radius <= rj[k]
+        inside = (k > 0) & (k < rj.size)
+        k = k[inside]
+        n = rj.size
+        a = flank[j, n - 1 - k]               # radius rj[k], the chord end nearer A
+        b = flank[j, n - k]                   # radius rj[k - 1], nearer D
+        # chord from b (radius rj[k-1]) to a (radius rj[k]); |b + t (a - b)| = radius
+        d = a - b
+        bd = np.einsum("ik,ik->i", b, d)
+        dd = np.einsum("ik,ik->i", d, d)
+        bb = np.einsum("ik,ik->i", b, b)
+        rad = radii[inside]
+        t = (-bd + np.sqrt(np.maximum(bd**2 - dd * (bb - rad**2), 0.0))) / dd
+        pts = b + t[:, None] * d
+        theta_at[j, inside] = polar_angle(pts)
+        sa, sb = s[n - 1 - k], s[n - k]
+        s_at[j, inside] = sb + t * (sa - sb)
+    return theta_at, s_at
+
+
+def _sources(profile: DCAProfile, s: np.ndarray) -> np.ndarray:
+    length = profile.length
+    corner = 1e-3 * length   # within 0.1 % of the flank length of A or D: formed by the corner
+    names = np.array(["convex", "tangent", "concave"], dtype=object)[
+        profile.segment_index(np.clip(np.nan_to_num(s, nan=0.0), 0, length))]
+    names = names.astype(object)
+    names[s < 0] = "tip flat"
+    names[(s >= 0) & (s <= corner)] = "tip corner"
+    names[s >= length - corner] = "root corner"
+    names[np.isnan(s)] = "none"
+    return names
+
+
+@dataclass(frozen=True)
+class PieceClass:
+    """Classification of one CTP piece against the swept region.
+
+    ``status`` is ``active`` (every point within the tolerance of the boundary),
+    ``undercut`` (some point deeper inside: the FS would cut it away) or ``outside`` (no point
+    undercut, some farther than the tolerance outside the region: never so for a CTP, whose
+    points the FS touches, but possible for any other curve). Depths in um (> 0 inside);
+    ``undercut_fraction`` is the share of the piece's points that are undercut.
+    """
+
+    domain: str
+    segment: str
+    status: Literal["active", "undercut", "outside"]
+    max_depth_um: float
+    min_depth_um: float
+    undercut_fraction: float
+    undercut_radius_mm: tuple[float, float] | None
+
+
+def classify_piece(boundary: SweptBoundary, domain: str, segment: str, points: np.ndarray,
+                   tolerance: float = UNDERCUT_TOLERANCE_MM) -> PieceClass:
+    """Classify CS-frame points (one CTP piece, or any curve) against the swept region."""
+    depth = boundary.depth(points)
+    known = np.isfinite(depth)
+    if not known.any():
+        raise ValueError(f"{domain} {segment}: no point lies within the swept boundary's radii")
+    deep = known & (depth > tolerance)
+    radius = np.hypot(points[:, 0], points[:, 1])
+    status = ("undercut" if deep.any()
+              else "active" if np.all(depth[known] >= -tolerance) else "outside")
+    return PieceClass(
+        domain=domain, segment=segment, status=status,
+        max_depth_um=float(depth[known].max() * 1e3), min_depth_um=float(depth[known].min() * 1e3),
+        undercut_fraction=float(deep.sum() / known.sum()),
+        undercut_radius_mm=(float(radius[deep].min()), float(radius[deep].max())) if deep.any() else None,
+    )
+
+
+def classify_pieces(result: ConjugateResult, boundary: SweptBoundary,
+                    tolerance: float = UNDERCUT_TOLERANCE_MM) -> list[PieceClass]:
+    """Every non-empty CTP piece of ``result`` (domain x segment) against ``boundary``."""
+    return [classify_piece(boundary, d.name, p.segment, p.points, tolerance)
+            for d in result.domains for p in d.pieces if p.size]
+
+
+@dataclass(frozen=True)
+class CTPFlank:
+    """A CS flank made of CTP points themselves (not fitted arcs): at each radius the most
+    clockwise of the given pieces, i.e. the envelope that the CS can keep."""
+
+    radius: np.ndarray
+    angle: np.ndarray
+
+    @property
+    def points(self) -> np.ndarray:
+        return np.stack([-self.radius * np.sin(self.angle), self.radius * np.cos(self.angle)], -1)
+
+
+def ctp_flank(pieces: list[CTPPiece], radii: np.ndarray) -> CTPFlank:
+    """Combine CTP pieces into one flank sampled at ``radii`` (outside every piece: dropped)."""
+    radii = np.asarray(radii, dtype=float)
+    angle = np.full(radii.size, np.inf)
+    for piece in pieces:
+        r = np.hypot(piece.points[:, 0], piece.points[:, 1])
+        order = np.argsort(r)
+        inside = (radii >= r[order][0]) & (radii <= r[order][-1])
+        angle[inside] = np.minimum(angle[inside],
+                                   np.interp(radii[inside], r[order], polar_angle(piece.points)[order]))
+    keep = np.isfinite(angle)
+    return CTPFlank(radius=radii[keep], angle=angle[keep])
+
+
+def active_points(boundary: SweptBoundary, tolerance: float = UNDERCUT_TOLERANCE_MM):
+    """A ``keep`` mask function for :func:`strainwave.profiles.fitting.synthesize_cs_flank`:
+    True for points no deeper than ``tolerance`` inside the swept region."""
+
+    def keep(points: np.ndarray) -> np.ndarray:
+        depth = boundary.depth(points)
+        return np.isfinite(depth) & (depth <= tolerance)
+
+    return keep

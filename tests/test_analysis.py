@@ -1,0 +1,166 @@
+"""Meshing analysis: swept region, undercut classification, backlash, trajectory.
+
+Expected values come from geometry (a conjugate pair has zero clearance where it is
+conjugate; an offset flank adds its offset) or from a brute-force check written here, never
+from the code's own output.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from strainwave.profiles import DOMAINS, REFERENCE_GEAR, SEGMENTS, solve
+from strainwave.profiles.analysis import FlankCurve, analyze, backlash, trajectory
+from strainwave.profiles.deformation import to_cs_frame
+from strainwave.profiles.fitting import sample_cs_flank, synthesize_cs_flank
+from strainwave.profiles.swept import (classify_piece, ctp_flank, polar_angle, swept_boundary)
+
+CED1_TOLERANCE_MM = 1e-4     # 0.1 um
+
+
+@pytest.fixture(scope="module")
+def exact():
+    return solve(REFERENCE_GEAR, "exact")
+
+
+@pytest.fixture(scope="module")
+def boundary(exact):
+    radius = np.hypot(*np.vstack([p.points for d in exact.domains for p in d.pieces]).T)
+    return swept_boundary(exact.model, exact.profile, np.linspace(radius.min(), radius.max(), 700))
+
+
+@pytest.fixture(scope="module")
+def ced1_flank(exact):
+    """The CS made of the exact CED-1 CTP itself (all three pieces), not of fitted arcs."""
+    pieces = [exact.piece("CED-1", s) for s in SEGMENTS]
+    radius = np.hypot(*np.vstack([p.points for p in pieces]).T)
+    return FlankCurve(ctp_flank(pieces, np.linspace(radius.min(), radius.max(), 20000)).points)
+
+
+def _teeth_inside_ced1(exact, teeth):
+    phi1 = exact.domain("CED-1").pieces
+    lo = min(p.phi1.min() for p in phi1)
+    hi = max(p.phi1.max() for p in phi1)
+    table_phi1 = np.array([exact.model.kinematics(exact.model.q_of_phi(
+        np.array(-(i) * 2 * math.pi / REFERENCE_GEAR.flexspline_teeth))).phi1
+        for i in range(teeth)])
+    return np.flatnonzero((table_phi1 >= lo) & (table_phi1 <= hi))
+
+
+def test_conjugate_ctp_flank_has_zero_backlash_inside_ced1(exact, ced1_flank):
+    table = backlash(exact.model, exact.profile, ced1_flank, teeth=21)
+    inside = _teeth_inside_ced1(exact, 21)
+    assert inside.size >= 4                    # teeth 1..5 for the reference gear
+    assert np.all(np.abs(table.normal[inside]) <= CED1_TOLERANCE_MM), table.normal[inside] * 1e3
+    # Outside CED-1 the same flank is not conjugate: it must not read as zero everywhere
+    # (otherwise the test above could not fail).
+    outside = np.setdiff1d(np.arange(21), inside)
+    assert np.max(np.abs(table.normal[outside])) > 10 * CED1_TOLERANCE_MM
+
+
+@pytest.mark.parametrize("flank_kind", ["fitted", "ctp"])
+def test_flank_offset_adds_to_every_backlash(exact, ced1_flank, flank_kind):
+    if flank_kind == "fitted":
+        flank = FlankCurve(sample_cs_flank(synthesize_cs_flank(exact)))
+    else:
+        flank = ced1_flank
+    base = backlash(exact.model, exact.profile, flank, teeth=21)
+    moved = backlash(exact.model, exact.profile, flank.offset(0.005), teeth=21)
+    np.testing.assert_allclose((moved.normal - base.normal) * 1e3, 5.0, atol=0.2)
+
+
+def test_undercut_found_on_a_piece_made_to_be_inside(exact, boundary):
+    piece = exact.piece("CED-1", "convex")          # on the boundary
+    on_boundary = classify_piece(boundary, "CED-1", "convex", piece.points)
+    assert on_boundary.status == "active" and on_boundary.max_depth_um <= 0.1
+    # The same piece pushed 5 um into the tooth space (against the FS outward normal, which
+    # points into the CS material at contact) lies inside the region the FS sweeps: the
+    # classification must say undercut, about 5 um deep.
+    inside = piece.points - 0.005 * piece.normals
+    moved = classify_piece(boundary, "test", "moved", inside)
+    assert moved.status == "undercut"
+    assert moved.max_depth_um == pytest.approx(5.0, abs=0.3)
+    assert moved.undercut_fraction > 0.9
+    # Pushed the other way it is clear of the region: neither undercut nor on the boundary.
+    clear = classify_piece(boundary, "test", "clear", piece.points + 0.005 * piece.normals)
+    assert clear.status == "outside" and clear.max_depth_um < -4.5
+
+
+def _brute_force_depth(exact, point, placements=120001):
+    """Deepest penetration of a CS-frame point into the FS tooth over all placements, by
+    brute force: the point in the tooth frame against a dense polygon of the tooth."""
+    model, profile = exact.model, exact.profile
+    q = np.linspace(-math.pi / 2, math.pi / 2, placements)
+    kin = model.kinematics(q)
+    origin = np.stack([-kin.rho * np.sin(kin.delta_phi), kin.rho * np.cos(kin.delta_phi)], -1)
+    v = point - origin
+    cb, sb = np.cos(kin.beta), np.sin(kin.beta)
+    local = np.stack([cb * v[:, 0] + sb * v[:, 1], -sb * v[:, 0] + cb * v[:, 1]], -1)
+    flank = profile.point(np.linspace(0.0, profile.length, 20001))
+    tip_y = flank[0, 1]
+    half_width = np.interp(local[:, 1], flank[::-1, 1], flank[::-1, 0], left=np.nan, right=np.nan)
+    inside = (local[:, 1] <= tip_y) & (np.abs(local[:, 0]) <= half_width)
+    depth = 0.0
+    for p in local[inside]:
+        d = np.min(np.hypot(flank[:, 0] - abs(p[0]), flank[:, 1] - p[1]))
+        depth = max(depth, min(d, tip_y - p[1]))
+    return depth
+
+
+def test_swept_depth_agrees_with_brute_force(exact, boundary):
+    piece = exact.piece("CED-2", "convex")
+    depth = boundary.depth(piece.points)
+    k = int(np.nanargmax(depth))
+    assert depth[k] == pytest.approx(_brute_force_depth(exact, piece.points[k]), abs=2e-5)
+    # And a point on the boundary: nothing penetrates it.
+    top = exact.piece("CED-1", "convex").points[len(piece.points) // 2]
+    assert _brute_force_depth(exact, top) <= 2e-5
+    assert abs(boundary.depth(top[None])[0]) <= 2e-5
+
+
+def test_ctp_points_never_lie_outside_the_swept_region(exact, boundary):
+    """Each CTP point is on the FS at its conjugate position, so it is in the closed region."""
+    for d in DOMAINS:
+        for s in SEGMENTS:
+            depth = boundary.depth(exact.piece(d, s).points)
+            assert np.nanmin(depth) >= -2e-5, (d, s, np.nanmin(depth))
+
+
+def test_tip_corner_forms_part_of_the_boundary(boundary):
+    corner = sum(hi - lo for lo, hi in boundary.runs("tip corner"))
+    conjugate = sum(hi - lo for src in ("convex", "tangent", "concave") for lo, hi in boundary.runs(src))
+    assert corner > 0.05 and conjugate > 0.2          # mm of radius each
+
+
+def test_trajectory_places_tooth_one(exact):
+    wg = -np.radians([0.0, 10.0, 45.0])
+    tr = trajectory(exact.model, exact.profile, wg)
+    # At WG 0 the tooth stands on the major axis: tip centre on +Y at r_m + w0 + h + d_s.
+    gear = REFERENCE_GEAR
+    expected = gear.neutral_radius + gear.radial_deformation + gear.tooth.tip_height
+    assert tr.tip_center[0] == pytest.approx([0.0, expected], abs=1e-12)
+    # The WG angle maps to phi = (z2/z1) phi_H, and the tooth moves to x2 > 0 as phi_H < 0.
+    assert tr.q[2] == pytest.approx(exact.model.q_of_phi(np.array(wg[2] / gear.teeth_ratio)))
+    assert tr.tip_center[1, 0] > 0 and tr.tip_center[2, 0] > tr.tip_center[1, 0]
+    # Conjugate points satisfy the meshing equation at that position (they come from it).
+    for j, found in enumerate(tr.conjugate_s):
+        for s in found:
+            piece_q = [p.q[np.argmin(np.abs(p.s - s))] for d in exact.domains for p in d.pieces
+                       if p.size and p.s.min() <= s <= p.s.max()]
+            assert min(abs(pq - tr.q[j]) for pq in piece_q) < math.radians(0.05)
+
+
+def test_analysis_runs_and_reports_four_combinations():
+    a = analyze(REFERENCE_GEAR)
+    assert set(a.backlash) == {(c, k) for c in ("exact", "approximate") for k in ("exact", "approximate")}
+    assert a.teeth >= 10
+    # The CS flank is fitted to active points only: none of them is undercut.
+    b = a.boundaries["exact"]
+    for piece_name in (("CED-1", "convex"), ("CED-2", "convex")):
+        points = a.results["exact"].piece(*piece_name).points
+        kept = points[b.depth(points) <= 1e-4]
+        assert kept.shape[0] >= 50
+    assert a.flanks["exact"].convex.residual_um.size < a.results["exact"].piece("CED-2", "convex").size
