@@ -164,3 +164,39 @@ def test_analysis_runs_and_reports_four_combinations():
         kept = points[b.depth(points) <= 1e-4]
         assert kept.shape[0] >= 50
     assert a.flanks["exact"].convex.residual_um.size < a.results["exact"].piece("CED-2", "convex").size
+
+
+def test_analyze_cli_json(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "analyze", "--json",
+                           "--plots", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    row = d["backlash"][0]
+    assert row["tooth"] == 1 and row["phi_deg"] == 0.0
+    for key in ("exact_on_exact_um", "approximate_on_approximate_um", "approximate_on_exact_um",
+                "exact_on_approximate_um"):
+        assert all(isinstance(r[key], float) for r in d["backlash"])
+    statuses = {(p["principle"], p["domain"], p["segment"]): p["status"] for p in d["ctp_pieces"]}
+    assert len(statuses) == 12 and statuses["exact", "CED-2", "concave"] == "undercut"
+    assert all(isinstance(p["max_depth_um"], float) for p in d["ctp_pieces"])
+    for principle in ("exact", "approximate"):
+        tr = d["trajectory"][principle]
+        assert len(tr["wg_deg"]) == len(tr["tip_mm"]) == 181
+        assert tr["wg_deg"][0] == 0.0 and tr["wg_deg"][-1] == pytest.approx(-90.0)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["backlash.png", "ced.png", "ctp.png",
+                                                         "trajectory.png"]
+
+
+def test_analyze_bad_input_exits_2(tmp_path):
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "analyze",
+                           "--set", "gear.circular_spline_teeth=161"], capture_output=True,
+                          text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 2 and "gear.circular_spline_teeth" in done.stderr
+    assert "Traceback" not in done.stderr and list(tmp_path.iterdir()) == []
