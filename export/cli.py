@@ -14,6 +14,7 @@ import sys
 from typing import Sequence
 
 from .commands import COMMAND_MODULES
+from .commands.common import InputError, fail
 
 __all__ = ["main"]
 
@@ -45,6 +46,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return commands[args.command].run(args)
+    except InputError as err:
+        return fail(str(err))
     except KeyboardInterrupt:
         print("strainwave: interrupted", file=sys.stderr)
         return 130

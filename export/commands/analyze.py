@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from .common import add_design_arguments, fail
+from .common import InputError, add_design_arguments, check_folder_option, read_design
 
 NAME = "analyze"
 HELP = "meshing analysis: trajectory, backlash of every tooth, undercut CTP pieces"
@@ -28,18 +28,13 @@ def run(args: argparse.Namespace) -> int:
     from strainwave.profiles.analysis import analyze
 
     from ..analysis_report import analysis_table, analysis_to_dict
-    from ..design import DesignFileError, load_design
 
-    try:
-        design = load_design(args.design, args.overrides, args.preset)
-    except DesignFileError as err:
-        return fail(str(err))
-    if args.plots is not None and args.plots.exists() and not args.plots.is_dir():
-        return fail(f"--plots {str(args.plots)!r}: exists and is not a folder")
+    design = read_design(args)
+    check_folder_option("--plots", args.plots)
     try:
         analysis = analyze(design.gear, design.solver)
     except DesignError as err:
-        return fail(f"design {design.name!r} cannot be analysed: {err}")
+        raise InputError(f"design {design.name!r} cannot be analysed: {err}") from None
     if args.plots is not None:
         from ..plots import write_analysis_plots
 

@@ -5,8 +5,17 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-__all__ = ["fail", "add_design_arguments"]
+if TYPE_CHECKING:
+    from ..design import Design
+
+__all__ = ["InputError", "fail", "add_design_arguments", "read_design", "check_folder_option"]
+
+
+class InputError(Exception):
+    """Bad input from the user: :func:`strainwave.export.cli.main` prints the message as one
+    line and exits with code 2, before anything is written."""
 
 
 def fail(message: str) -> int:
@@ -23,3 +32,19 @@ def add_design_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE", help="override a design value, e.g. "
                         "--set tooth.pressure_angle_deg=11.5 (repeatable)")
+
+
+def read_design(args: argparse.Namespace) -> "Design":
+    """The design named by the arguments of :func:`add_design_arguments`; InputError if bad."""
+    from ..design import DesignFileError, load_design
+
+    try:
+        return load_design(args.design, args.overrides, args.preset)
+    except DesignFileError as err:
+        raise InputError(str(err)) from None
+
+
+def check_folder_option(option: str, folder: Path | None) -> None:
+    """InputError when an output-folder option names something that is not a folder."""
+    if folder is not None and folder.exists() and not folder.is_dir():
+        raise InputError(f"{option} {str(folder)!r}: exists and is not a folder")

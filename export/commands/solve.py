@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from .common import add_design_arguments, fail
+from .common import add_design_arguments, check_folder_option, read_design
 
 NAME = "solve"
 HELP = "solve the conjugate principle: CEDs, CTPs, CS arcs"
@@ -28,16 +28,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from strainwave.profiles import solve
 
-    from ..design import DesignFileError, load_design
     from ..solution import fit_flank, solution_table, solution_to_dict
 
     started = time.perf_counter()
-    try:
-        design = load_design(args.design, args.overrides, args.preset)
-    except DesignFileError as err:
-        return fail(str(err))
-    if args.plots is not None and args.plots.exists() and not args.plots.is_dir():
-        return fail(f"--plots {str(args.plots)!r}: exists and is not a folder")
+    design = read_design(args)
+    check_folder_option("--plots", args.plots)
     result = solve(design.gear, args.principle, args.method, design.solver)
     flank, flank_message = fit_flank(result)
     if args.plots is not None:
