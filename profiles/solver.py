@@ -7,9 +7,11 @@ q in [-90, 90) deg (the other half turn repeats it one CS pitch further). Roots 
 by sign changes on a grid and refined, all at once, by a bracketed Illinois (modified regula
 falsi) iteration: a root is never reported outside its bracket, none is reported twice.
 
-Conventions (errata 4): the right flank of the FS tooth meshes at phi1 < 0 (the tooth is then
-approaching the major axis with the WG turning counter-clockwise); the left flank mirrors it
-at phi1 > 0. CED-1 is, for each s, the conjugate angle nearer the major axis (smaller |phi1|),
+Conventions (errata 4): the right flank of the FS tooth meshes at phi1 < 0; the left flank
+mirrors it at phi1 > 0. In delta_phi = phi1 - phi_H the WG major axis sits at the polar angle
+-phi_H, so a growing phi_H turns the WG clockwise and brings the teeth at phi1 < 0 towards the
+major axis: the right flank meshes while its tooth enters for a clockwise WG and while it
+leaves for a counter-clockwise one. CED-1 is, for each s, the conjugate angle nearer the major axis (smaller |phi1|),
 CED-2 the next one. Angles are reported as phi1, the deformed-curve angle, for both principles.
 """
 
