@@ -1,0 +1,205 @@
+"""report.json and report.html: every input, every computed figure with its unit, every check
+with its tolerance and verdict, in one self-contained page a person can read.
+
+The page embeds its images (base64 PNG) and links the other output files by relative path, so
+the output folder can be moved or mailed as a whole.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+
+__all__ = ["Check", "analysis_checks", "analysis_report", "render_html"]
+
+
+@dataclass(frozen=True)
+class Check:
+    """One verified figure: ``value`` against ``limit`` (``value <= limit`` unless
+    ``at_least``), in ``unit``."""
+
+    name: str
+    value: float
+    limit: float
+    unit: str
+    at_least: bool = False
+    detail: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return self.value >= self.limit if self.at_least else self.value <= self.limit
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "value": self.value,
+                "tolerance": self.limit, "unit": self.unit,
+                "rule": ">=" if self.at_least else "<=", "passed": self.passed,
+                "detail": self.detail}
+
+
+def analysis_checks(analysis) -> list[Check]:
+    """The checks the math layer can answer for itself (solver, fit, undercut, backlash)."""
+    checks = []
+    for principle, result in analysis.results.items():
+        histogram = result.root_count_histogram
+        checks.append(Check(f"{principle}: sampled s with exactly two conjugate angles",
+                            histogram.get(2, 0), int(result.s.size), "samples", at_least=True,
+                            detail=f"histogram {histogram}"))
+        checks.append(Check(f"{principle}: largest meshing residual", result.max_residual, 1e-10,
+                            "mm/rad"))
+        flank = analysis.flanks[principle]
+        worst = max(flank.concave.max_um, flank.convex.max_um)
+        checks.append(Check(f"{principle}: largest CS arc fit residual", worst, 1.0, "um"))
+    exact_classes = {(c.domain, c.segment): c for c in analysis.classes["exact"]}
+    kept = exact_classes["CED-1", "convex"]
+    checks.append(Check("exact: CED-1 convex CTP (CS concave arc) on the swept boundary",
+                        kept.max_depth_um, 0.1, "um", detail=kept.status))
+    fit_residual = max(analysis.flanks["exact"].concave.max_um,
+                       analysis.flanks["exact"].convex.max_um)
+    table = analysis.backlash["exact", "exact"]
+    checks.append(Check("exact: smallest normal backlash, teeth in mesh",
+                        float(np.min(table.normal) * 1e3), -fit_residual, "um", at_least=True,
+                        detail=f"teeth 1-{analysis.teeth}; interference beyond the fit residual"
+                               " fails"))
+    return checks
+
+
+def _rows(values: Iterable[Iterable[Any]]) -> list[list[Any]]:
+    return [list(v) for v in values]
+
+
+def analysis_report(design_mapping: dict[str, Any], analysis) -> dict[str, Any]:
+    """The report.json sections that the meshing analysis fills."""
+    from .analysis_report import analysis_to_dict
+    from .solution import solution_to_dict
+
+    solutions = {}
+    for principle, result in analysis.results.items():
+        data = solution_to_dict(result, analysis.flanks[principle])
+        for domain in data["domains"]:
+            for segment in domain["segments"]:
+                segment.pop("ctp_mm")          # the CTP points go to the CSV files
+        solutions[principle] = data
+    meshing = analysis_to_dict(analysis)
+    meshing.pop("trajectory")                  # per-angle data: CSV
+    return {
+        "design": design_mapping,
+        "units": {"length": "mm", "angle": "deg", "clearance": "um"},
+        "solve": solutions,
+        "meshing": meshing,
+        "checks": [c.as_dict() for c in analysis_checks(analysis)],
+    }
+
+
+_STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; }
+table { border-collapse: collapse; margin: .6em 0 1.2em; font-size: .92em; }
+th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: right; }
+th { background: #f3f3f3; } td.text, th.text { text-align: left; }
+.pass { color: #0a6b1f; font-weight: bold; } .fail { color: #b00020; font-weight: bold; }
+figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: .9em; color: #555; }
+"""
+
+
+def _cell(value: Any) -> str:
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            return "<td>-</td>"
+        return f"<td>{value:.6g}</td>"
+    if value is None:
+        return "<td>-</td>"
+    if isinstance(value, bool):
+        cls = "pass" if value else "fail"
+        return f'<td class="{cls}">{"pass" if value else "FAIL"}</td>'
+    if isinstance(value, (int, np.integer)):
+        return f"<td>{value}</td>"
+    return f'<td class="text">{html.escape(str(value))}</td>'
+
+
+def _table(header: list[str], rows: list[list[Any]]) -> str:
+    head = "".join(f'<th class="text">{html.escape(h)}</th>' if i == 0 else
+                   f"<th>{html.escape(h)}</th>" for i, h in enumerate(header))
+    body = "".join("<tr>" + "".join(_cell(v) for v in row) + "</tr>" for row in rows)
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _figure(path: Path, caption: str) -> str:
+    data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+    return (f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def render_html(report: dict[str, Any], images: list[tuple[Path, str]],
+                files: list[tuple[str, str]], title: str) -> str:
+    """One self-contained HTML page from report.json data, PNG images (path, caption) and
+    output files (relative link, description)."""
+    parts = [f"<h1>{html.escape(title)}</h1>"]
+    checks = report.get("checks", [])
+    failed = [c for c in checks if not c["passed"]]
+    verdict = ("all checks pass" if not failed
+               else f"{len(failed)} of {len(checks)} checks FAIL")
+    parts.append(f'<p class="{"pass" if not failed else "fail"}">{verdict}</p>')
+    parts.append("<h2>Checks</h2>")
+    parts.append(_table(["check", "value", "rule", "tolerance", "unit", "verdict", "detail"],
+                        [[c["name"], c["value"], c["rule"], c["tolerance"], c["unit"],
+                          c["passed"], c["detail"]] for c in checks]))
+    parts.append("<h2>Design</h2>")
+    design_rows = []
+    for section, values in report.get("design", {}).items():
+        if isinstance(values, dict):
+            for key, value in values.items():
+                design_rows.append([f"{section}.{key}", value])
+        else:
+            design_rows.append([section, values])
+    parts.append(_table(["key (mm, deg)", "value"], design_rows))
+    for principle, sol in report.get("solve", {}).items():
+        parts.append(f"<h2>Conjugate existent domains: {html.escape(principle)} principle</h2>")
+        rows = [[d["name"], s["segment"], *(s["s_mm"] or [None, None]),
+                 *(s["phi1_deg"] or [None, None]), s["points"]]
+                for d in sol["domains"] for s in d["segments"]]
+        parts.append(_table(["domain", "segment", "s from (mm)", "s to (mm)",
+                             "phi1 from (deg)", "phi1 to (deg)", "points"], rows))
+    meshing = report.get("meshing")
+    if meshing:
+        parts.append("<h2>Fitted CS flank (active CTP points)</h2>")
+        rows = []
+        for principle, flank in meshing["cs_flanks"].items():
+            for arc in ("concave", "convex"):
+                a = flank[arc]
+                rows.append([f"{principle} {arc}", *a["center_mm"], a["radius_mm"], a["rms_um"],
+                             a["max_um"], a["points"]])
+        parts.append(_table(["arc", "centre x (mm)", "centre y (mm)", "radius (mm)", "rms (um)",
+                             "max (um)", "points"], rows))
+        parts.append("<h2>CTP pieces against the swept region</h2>")
+        parts.append(_table(["principle", "domain", "segment", "status", "max depth (um)",
+                             "undercut share"],
+                            [[p["principle"], p["domain"], p["segment"], p["status"],
+                              p["max_depth_um"], p["undercut_fraction"]]
+                             for p in meshing["ctp_pieces"]]))
+        parts.append("<h2>Backlash of every tooth in mesh (um)</h2>")
+        keys = ["exact_on_exact_um", "approximate_on_approximate_um", "approximate_on_exact_um",
+                "exact_on_approximate_um"]
+        parts.append(_table(["tooth", "phi (deg)", "CS exact / exact kin.",
+                             "CS approx. / approx. kin.", "CS approx. / exact kin.",
+                             "CS exact / approx. kin."],
+                            [[r["tooth"], r["phi_deg"], *(r[k] for k in keys)]
+                             for r in meshing["backlash"]]))
+    if images:
+        parts.append("<h2>Figures</h2>")
+        parts.extend(_figure(path, caption) for path, caption in images)
+    if files:
+        parts.append("<h2>Files</h2><ul>")
+        parts.extend(f'<li><a href="{html.escape(link)}">{html.escape(link)}</a>: '
+                     f"{html.escape(text)}</li>" for link, text in files)
+        parts.append("</ul>")
+    body = "\n".join(parts)
+    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+            f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head>"
+            f"<body>\n{body}\n</body></html>\n")
