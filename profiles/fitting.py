@@ -108,6 +108,29 @@ class CSFlank:
     def tangent_length(self) -> float:
         return float(np.hypot(*(self.tangent_end - self.tangent_start)))
 
+    def offset(self, distance: float) -> "CSFlank":
+        """The flank moved by ``distance`` mm along its normal: > 0 into the CS material
+        (thinner CS teeth, more backlash), < 0 into the tooth space (thicker CS teeth).
+
+        An exact offset: the concave radius grows and the convex radius shrinks by
+        ``distance``, the tangent moves with them, and the end points move along their radii.
+        """
+        def moved(circle: CircleFit, change: float) -> CircleFit:
+            return CircleFit(center=circle.center, radius=circle.radius + change,
+                             residual_um=circle.residual_um - change * 1e3)
+
+        def along(circle: CircleFit, point: np.ndarray, change: float) -> np.ndarray:
+            direction = (point - circle.center) / circle.radius
+            return point + change * direction
+
+        shift = -distance * self.space_normal
+        return CSFlank(concave=moved(self.concave, distance), convex=moved(self.convex, -distance),
+                       root_point=along(self.concave, self.root_point, distance),
+                       tangent_start=self.tangent_start + shift,
+                       tangent_end=self.tangent_end + shift,
+                       tip_point=along(self.convex, self.tip_point, -distance),
+                       space_normal=self.space_normal)
+
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         """Normal distance (mm) of points from the flank, > 0 on the tooth-space side."""
         points = np.atleast_2d(np.asarray(points, dtype=float))

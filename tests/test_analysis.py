@@ -200,3 +200,17 @@ def test_analyze_bad_input_exits_2(tmp_path):
                           text=True, timeout=120, cwd=tmp_path)
     assert done.returncode == 2 and "gear.circular_spline_teeth" in done.stderr
     assert "Traceback" not in done.stderr and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("distance", [0.005, -0.005, 0.0002])
+def test_cs_flank_offset_is_exact(exact, distance):
+    flank = synthesize_cs_flank(exact)
+    moved = flank.offset(distance)
+    points = sample_cs_flank(moved)
+    # Every point of the moved flank lies ``distance`` into the material of the old one.
+    np.testing.assert_allclose(-flank.signed_distance(points), distance, atol=1e-9)
+    # And it is still two arcs joined by their common tangent.
+    for circle, point in ((moved.concave, moved.tangent_start), (moved.convex, moved.tangent_end)):
+        assert np.hypot(*(point - circle.center)) == pytest.approx(circle.radius, abs=1e-12)
+    direction = moved.tangent_end - moved.tangent_start
+    assert abs(direction @ moved.space_normal) < 1e-12 * np.hypot(*direction)
