@@ -15,6 +15,16 @@ Sections and keys (defaults from the paper's reference gear, the ``reference`` p
                       tangent_length)
     [wave_generator]  deformation_coefficient, law ("ellipse" | "cosine")
     [solver]          profile_samples, min_segment_samples, angle_grid_points
+    [flexspline]      shape ("cup" | "hat" | "ring"), face_width, wall_thickness, cup_length,
+                      diaphragm_thickness, hub_diameter, hub_bore_diameter, hub_length,
+                      flange_diameter, flange_width, flange_thickness
+    [circular_spline] face_width, outer_diameter, root_radius, tip_radius, bolt_holes,
+                      bolt_circle_diameter, bolt_hole_diameter
+    [export]          stl_tolerance (mm), stl_angular_tolerance_deg
+
+The part sections are optional key by key: a key left out takes the default proportioned to
+the gear that :mod:`strainwave.cad.params` documents (so changing the gear rescales them).
+They are checked against the gear when the file is loaded, before anything is solved.
 """
 
 from __future__ import annotations
@@ -26,6 +36,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from strainwave.cad.params import CircularSplineParams, ExportParams, FlexsplineParams
 from strainwave.profiles import (PRESETS, REFERENCE_GEAR, DCAParams, DesignError, GearParams,
                                  ParameterError, SolverParams, WaveGeneratorParams)
 
@@ -41,11 +52,18 @@ class DesignFileError(ValueError):
 
 @dataclass(frozen=True)
 class Design:
-    """A named gear design as the command line uses it."""
+    """A named gear design as the command line uses it.
+
+    The part and export sections have defaults, so ``Design(name, gear, solver)`` is a
+    complete design.
+    """
 
     name: str
     gear: GearParams
     solver: SolverParams
+    flexspline: FlexsplineParams = FlexsplineParams()
+    circular_spline: CircularSplineParams = CircularSplineParams()
+    export: ExportParams = ExportParams()
 
 
 # key -> (kind, unit) where kind is "length", "angle", "count", "ratio" or "choice"
@@ -72,6 +90,24 @@ _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
         "min_segment_samples": ("count", ""),
         "angle_grid_points": ("count", ""),
     },
+    "flexspline": {
+        "shape": ("choice", ""), "face_width": ("length", "mm"),
+        "wall_thickness": ("length", "mm"), "cup_length": ("length", "mm"),
+        "diaphragm_thickness": ("length", "mm"), "hub_diameter": ("length", "mm"),
+        "hub_bore_diameter": ("length", "mm"), "hub_length": ("length", "mm"),
+        "flange_diameter": ("length", "mm"), "flange_width": ("length", "mm"),
+        "flange_thickness": ("length", "mm"),
+    },
+    "circular_spline": {
+        "face_width": ("length", "mm"), "outer_diameter": ("length", "mm"),
+        "root_radius": ("length", "mm"), "tip_radius": ("length", "mm"),
+        "bolt_holes": ("count", ""), "bolt_circle_diameter": ("length", "mm"),
+        "bolt_hole_diameter": ("length", "mm"),
+    },
+    "export": {
+        "stl_tolerance": ("length", "mm"),
+        "stl_angular_tolerance_deg": ("angle", "deg"),
+    },
 }
 _OPTIONAL = {"tooth.tangent_length", "tooth.concave_shift", "tooth.concave_offset"}
 
@@ -96,6 +132,15 @@ def design_to_mapping(design: Design) -> dict[str, Any]:
         "tooth": tooth,
         "wave_generator": {"deformation_coefficient": w.deformation_coefficient, "law": w.law},
         "solver": dataclasses.asdict(s),
+        # Part keys left to their defaults stay out, so that they follow the gear.
+        "flexspline": {k: v for k, v in dataclasses.asdict(design.flexspline).items()
+                       if v is not None},
+        "circular_spline": {k: v for k, v in dataclasses.asdict(design.circular_spline).items()
+                            if v is not None},
+        "export": {"stl_tolerance": design.export.stl_tolerance,
+                   # Rounded as the pressure angle is, so 5 deg round-trips bit for bit.
+                   "stl_angular_tolerance_deg":
+                       round(math.degrees(design.export.stl_angular_tolerance), 12)},
     }
 
 
@@ -170,11 +215,20 @@ def _build(m: dict[str, Any]) -> Design:
             circular_spline_teeth=m["gear"]["circular_spline_teeth"],
             wave_generator=WaveGeneratorParams(**m["wave_generator"]))
         solver = SolverParams(**m["solver"])
+        flexspline = FlexsplineParams(**m["flexspline"])
+        circular_spline = CircularSplineParams(**m["circular_spline"])
+        export = ExportParams(
+            stl_tolerance=m["export"]["stl_tolerance"],
+            stl_angular_tolerance=math.radians(m["export"]["stl_angular_tolerance_deg"]))
+        # The part dimensions must fit this gear: check them now, before anything is solved
+        # or written (the CS tip radius needs the solved flank and is checked at build time).
+        circular_spline.resolve(gear, flexspline.resolve(gear))
     except ParameterError as err:
         raise DesignFileError(_toml_message(err)) from err
     except DesignError as err:
         raise DesignFileError(str(err)) from err
-    return Design(name=m["name"], gear=gear, solver=solver)
+    return Design(name=m["name"], gear=gear, solver=solver, flexspline=flexspline,
+                  circular_spline=circular_spline, export=export)
 
 
 def _toml_message(err: ParameterError) -> str:

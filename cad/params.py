@@ -1,0 +1,369 @@
+"""Validated, frozen part dimensions and export tolerances (mm and radians; no CAD import).
+
+The solids need more than the tooth: how wide, how thick, what shape. These dataclasses hold
+what the design file gives; a field left ``None`` takes a default proportioned to the gear
+(the pitch diameter d = m z1 and the tooth's root distance d_s), resolved by
+:meth:`FlexsplineParams.resolve` and :meth:`CircularSplineParams.resolve` into plain numbers.
+The defaults are common-practice starting points, not a strength design:
+
+==========================  ===================  ============================================
+field                       default              why
+==========================  ===================  ============================================
+flexspline.shape            ``"cup"``            the paper's (and the usual) flexspline
+flexspline.face_width       0.16 d               tooth face width b, b/d ~ 0.15-0.2
+flexspline.wall_thickness   2 d_s                root circle to bore: puts the neutral layer
+                                                 (d_s below the root) in the middle of the rim
+flexspline.cup_length       0.8 d                open tooth end to the outside of the bottom
+flexspline.diaphragm_       wall_thickness       bottom (cup) or flange web (hat) thickness
+thickness
+flexspline.hub_diameter     0.4 d                cup: boss at the centre of the bottom
+flexspline.hub_bore_        0.2 d                cup: bore through the boss
+diameter
+flexspline.hub_length       0.1 d + diaphragm    cup: axial length of the boss (into the cup)
+flexspline.flange_diameter  FS root diameter     hat: outer diameter of the flange
+                            + 0.4 d
+flexspline.flange_width     0.1 d                hat: radial width of the flange rim
+flexspline.flange_thickness 0.1 d + diaphragm    hat: axial thickness of the flange rim
+circular_spline.face_width  the FS face width
+circular_spline.outer_      CS root diameter     a rim of 0.15 d around the tooth spaces
+diameter                    + 0.3 d
+circular_spline.root_       FS tip at the major  space bottom; the FS tip there is at
+radius                      axis + 0.25 m        (FS tip radius + w0), 0.25 m = ISO 53 clearance
+circular_spline.tip_radius  end of the fitted    the conjugate flank is not extended past the
+                            flank (CTP end)      CTP, where it would no longer be conjugate
+circular_spline.bolt_holes  0                    no holes
+circular_spline.bolt_       middle of the rim    (CS root radius + outer radius), as a
+circle_diameter                                  diameter
+circular_spline.bolt_hole_  0.3 x rim width      rim width = outer radius - CS root radius
+diameter
+export.stl_tolerance        0.001 mm (1 um)      absolute chordal deviation of the STL
+export.stl_angular_         5 deg                angle between adjacent facets of one curve
+tolerance
+==========================  ===================  ============================================
+
+Axial layout of the flexspline (z along the gear axis, mm): the toothed ring spans
+0 <= z <= face_width from the open end; the cup or hat body continues to z = cup_length.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Literal
+
+from strainwave.profiles import DCAProfile, GearParams, ParameterError
+
+__all__ = [
+    "FlexsplineShape", "FLEXSPLINE_SHAPES", "FlexsplineParams", "FlexsplineDimensions",
+    "CircularSplineParams", "CircularSplineDimensions", "ExportParams", "flexspline_tip_radius",
+    "flexspline_root_radius", "MIN_RIM", "ROOT_CLEARANCE_MODULES",
+]
+
+FlexsplineShape = Literal["cup", "hat", "ring"]
+FLEXSPLINE_SHAPES: tuple[str, ...] = ("cup", "hat", "ring")
+
+#: Bottom clearance as a fraction of the module (ISO 53 basic rack: c = 0.25 m).
+ROOT_CLEARANCE_MODULES = 0.25
+#: Thinnest material (mm) accepted between the CS root circle, the bolt holes and the outside.
+MIN_RIM = 0.1
+
+
+def _check_optional_length(section: str, params: object) -> None:
+    """Every given (not None) length field of ``params`` is a finite number > 0."""
+    for f in fields(params):
+        value = getattr(params, f.name)
+        if f.name == "shape" or value is None or f.name == "bolt_holes":
+            continue
+        key = f"{section}.{f.name}"
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
+            raise ParameterError(key, value, "must be a finite number", "mm")
+        if value <= 0:
+            raise ParameterError(key, value, "must be > 0", "mm")
+
+
+def flexspline_tip_radius(gear: GearParams) -> float:
+    """Radius of the FS tip circle (mm): the circle through the tip corners A.
+
+    The tooth is placed rigidly on the ring (tooth frame point (x, y) -> rotation of
+    (x, r_m + y)), so the corner A = (x_A, h + d_s) lies at hypot(x_A, r_m + h + d_s); the tip
+    is closed by the arc of that circle, which bulges (hypot - (r_m + h + d_s)) above the flat
+    tip of the tooth frame (0.24 um for the reference gear).
+    """
+    corner = DCAProfile(gear.tooth).point(0.0)
+    return math.hypot(corner[0], gear.neutral_radius + corner[1])
+
+
+def flexspline_root_radius(gear: GearParams) -> float:
+    """Radius of the FS root circle (mm): the circle through the root ends D of the flanks,
+    hypot(x_D, r_m + d_s) (1.94 um above r_m + d_s for the reference gear)."""
+    profile = DCAProfile(gear.tooth)
+    root = profile.point(profile.length)
+    return math.hypot(root[0], gear.neutral_radius + root[1])
+
+
+@dataclass(frozen=True)
+class FlexsplineDimensions:
+    """The flexspline's part dimensions, resolved to numbers (mm); see the module docstring."""
+
+    shape: FlexsplineShape
+    face_width: float
+    wall_thickness: float
+    cup_length: float
+    diaphragm_thickness: float
+    hub_diameter: float
+    hub_bore_diameter: float
+    hub_length: float
+    flange_diameter: float
+    flange_width: float
+    flange_thickness: float
+    tip_radius: float
+    root_radius: float
+
+    @property
+    def bore_radius(self) -> float:
+        """Radius of the bore under the teeth and of the cup's inside (mm)."""
+        return self.root_radius - self.wall_thickness
+
+
+@dataclass(frozen=True)
+class FlexsplineParams:
+    """Flexspline part dimensions as the design file gives them (``None``: the default).
+
+    Examples
+    --------
+    >>> from strainwave.profiles import REFERENCE_GEAR
+    >>> dims = FlexsplineParams(face_width=8.0).resolve(REFERENCE_GEAR)
+    >>> dims.shape, dims.face_width, round(dims.wall_thickness, 3)
+    ('cup', 8.0, 0.83)
+    """
+
+    shape: FlexsplineShape = "cup"
+    face_width: float | None = None
+    wall_thickness: float | None = None
+    cup_length: float | None = None
+    diaphragm_thickness: float | None = None
+    hub_diameter: float | None = None
+    hub_bore_diameter: float | None = None
+    hub_length: float | None = None
+    flange_diameter: float | None = None
+    flange_width: float | None = None
+    flange_thickness: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.shape not in FLEXSPLINE_SHAPES:
+            raise ParameterError("flexspline.shape", self.shape,
+                                 f"is not a valid option, must be one of {list(FLEXSPLINE_SHAPES)}")
+        _check_optional_length("flexspline", self)
+
+    def resolve(self, gear: GearParams) -> FlexsplineDimensions:
+        """Fill in the defaults for ``gear`` and check that the part can be made.
+
+        Raises
+        ------
+        ParameterError
+            Naming the ``flexspline.*`` key whose value does not fit (e.g. a wall thicker than
+            the root radius, a hub bore wider than the hub, a cup shorter than the teeth).
+        """
+        d = gear.module * gear.flexspline_teeth
+        wall = self.wall_thickness if self.wall_thickness is not None \
+            else 2 * gear.tooth.root_distance
+        diaphragm = self.diaphragm_thickness if self.diaphragm_thickness is not None else wall
+        root_radius = flexspline_root_radius(gear)
+
+        def pick(name: str, default: float) -> float:
+            value = getattr(self, name)
+            return float(default if value is None else value)
+
+        dims = FlexsplineDimensions(
+            shape=self.shape, face_width=pick("face_width", 0.16 * d), wall_thickness=float(wall),
+            cup_length=pick("cup_length", 0.8 * d), diaphragm_thickness=float(diaphragm),
+            hub_diameter=pick("hub_diameter", 0.4 * d),
+            hub_bore_diameter=pick("hub_bore_diameter", 0.2 * d),
+            hub_length=pick("hub_length", 0.1 * d + diaphragm),
+            flange_diameter=pick("flange_diameter", 2 * root_radius + 0.4 * d),
+            flange_width=pick("flange_width", 0.1 * d),
+            flange_thickness=pick("flange_thickness", 0.1 * d + diaphragm),
+            tip_radius=flexspline_tip_radius(gear), root_radius=root_radius)
+        self._check(dims)
+        return dims
+
+    @staticmethod
+    def _check(dims: FlexsplineDimensions) -> None:
+        if dims.bore_radius <= 0:
+            raise ParameterError("flexspline.wall_thickness", dims.wall_thickness,
+                                 f"must be below the FS root radius {dims.root_radius:.6g} mm",
+                                 "mm")
+        if dims.shape == "ring":
+            return
+        body = dims.cup_length - dims.face_width
+        if dims.cup_length <= dims.face_width + dims.diaphragm_thickness:
+            raise ParameterError(
+                "flexspline.cup_length", dims.cup_length,
+                f"must exceed face_width + diaphragm_thickness = "
+                f"{dims.face_width + dims.diaphragm_thickness:.6g} mm (teeth, then the bottom)",
+                "mm")
+        if dims.shape == "cup":
+            if dims.hub_diameter >= 2 * dims.bore_radius:
+                raise ParameterError("flexspline.hub_diameter", dims.hub_diameter,
+                                     f"must be below the cup's inner diameter "
+                                     f"{2 * dims.bore_radius:.6g} mm", "mm")
+            if dims.hub_bore_diameter >= dims.hub_diameter:
+                raise ParameterError("flexspline.hub_bore_diameter", dims.hub_bore_diameter,
+                                     f"must be below flexspline.hub_diameter = "
+                                     f"{dims.hub_diameter:.6g} mm", "mm")
+            if not dims.diaphragm_thickness < dims.hub_length < body:
+                raise ParameterError(
+                    "flexspline.hub_length", dims.hub_length,
+                    f"must lie between diaphragm_thickness = {dims.diaphragm_thickness:.6g} mm "
+                    f"and cup_length - face_width = {body:.6g} mm", "mm")
+        else:
+            outside = dims.root_radius
+            if dims.flange_diameter / 2 - dims.flange_width <= outside:
+                raise ParameterError(
+                    "flexspline.flange_diameter", dims.flange_diameter,
+                    f"minus 2 x flange_width must exceed the FS root diameter "
+                    f"{2 * outside:.6g} mm (the flange rim sits outside the body)", "mm")
+            if not dims.diaphragm_thickness < dims.flange_thickness < body:
+                raise ParameterError(
+                    "flexspline.flange_thickness", dims.flange_thickness,
+                    f"must lie between diaphragm_thickness = {dims.diaphragm_thickness:.6g} mm "
+                    f"and cup_length - face_width = {body:.6g} mm", "mm")
+
+
+@dataclass(frozen=True)
+class CircularSplineDimensions:
+    """The circular spline's part dimensions, resolved to numbers (mm).
+
+    ``tip_radius`` stays ``None`` when the design leaves it to the solved flank (the end of
+    the fitted convex arc); :func:`strainwave.cad.outline.circular_spline_outline` fills it in
+    and checks both radii against the flank.
+    """
+
+    face_width: float
+    outer_diameter: float
+    root_radius: float
+    tip_radius: float | None
+    bolt_holes: int
+    bolt_circle_diameter: float
+    bolt_hole_diameter: float
+
+
+@dataclass(frozen=True)
+class CircularSplineParams:
+    """Circular spline part dimensions as the design file gives them (``None``: default).
+
+    Bolt holes are axial through-holes on the bolt circle, the first half a hole pitch
+    counter-clockwise from +Y.
+
+    Examples
+    --------
+    >>> from strainwave.profiles import REFERENCE_GEAR
+    >>> fs = FlexsplineParams().resolve(REFERENCE_GEAR)
+    >>> dims = CircularSplineParams(bolt_holes=12).resolve(REFERENCE_GEAR, fs)
+    >>> round(dims.root_radius, 6), round(dims.outer_diameter, 6), dims.bolt_holes
+    (25.987119, 67.214239, 12)
+    """
+
+    face_width: float | None = None
+    outer_diameter: float | None = None
+    root_radius: float | None = None
+    tip_radius: float | None = None
+    bolt_holes: int = 0
+    bolt_circle_diameter: float | None = None
+    bolt_hole_diameter: float | None = None
+
+    def __post_init__(self) -> None:
+        _check_optional_length("circular_spline", self)
+        if isinstance(self.bolt_holes, bool) or not isinstance(self.bolt_holes, int) \
+                or self.bolt_holes < 0:
+            raise ParameterError("circular_spline.bolt_holes", self.bolt_holes,
+                                 "must be a whole number >= 0")
+
+    def default_root_radius(self, gear: GearParams) -> float:
+        """FS tip radius + w0 (the FS tip at the major axis) + 0.25 m (mm)."""
+        return (flexspline_tip_radius(gear) + gear.radial_deformation
+                + ROOT_CLEARANCE_MODULES * gear.module)
+
+    def resolve(self, gear: GearParams,
+                flexspline: FlexsplineDimensions) -> CircularSplineDimensions:
+        """Fill in the defaults and check the rim and the bolt holes (the root and tip radii
+        are checked against the solved flank when the outline is made).
+
+        Raises
+        ------
+        ParameterError
+            Naming the ``circular_spline.*`` key whose value does not fit.
+        """
+        d = gear.module * gear.flexspline_teeth
+        root_r = self.root_radius if self.root_radius is not None \
+            else self.default_root_radius(gear)
+        outer = float(self.outer_diameter if self.outer_diameter is not None
+                      else 2 * root_r + 0.3 * d)
+        if outer / 2 <= root_r + MIN_RIM:
+            raise ParameterError(
+                "circular_spline.outer_diameter" if self.outer_diameter is not None
+                else "circular_spline.root_radius",
+                outer if self.outer_diameter is not None else root_r,
+                f"the outer diameter {outer:.6g} mm must exceed the CS root diameter "
+                f"{2 * root_r:.6f} mm by more than {2 * MIN_RIM:g} mm", "mm")
+        rim = outer / 2 - root_r
+        circle = float(self.bolt_circle_diameter if self.bolt_circle_diameter is not None
+                       else outer / 2 + root_r)
+        hole = float(self.bolt_hole_diameter if self.bolt_hole_diameter is not None
+                     else 0.3 * rim)
+        n = self.bolt_holes
+        if n:
+            if self.bolt_circle_diameter is not None:
+                key, shown = "circular_spline.bolt_circle_diameter", circle
+            elif self.bolt_hole_diameter is not None:
+                key, shown = "circular_spline.bolt_hole_diameter", hole
+            else:
+                key, shown = "circular_spline.outer_diameter", outer
+            if not (root_r + MIN_RIM < (circle - hole) / 2
+                    and (circle + hole) / 2 < outer / 2 - MIN_RIM):
+                raise ParameterError(
+                    key, shown,
+                    f"bolt holes of diameter {hole:.6g} mm on the bolt circle {circle:.6g} mm "
+                    f"must lie between the CS root circle ({2 * root_r:.6f} mm) and the outer "
+                    f"diameter ({outer:.6g} mm) with {MIN_RIM:g} mm of material each side", "mm")
+            if circle * math.sin(math.pi / n) <= hole + MIN_RIM:
+                raise ParameterError("circular_spline.bolt_holes", n,
+                                     f"{n} holes of diameter {hole:.6g} mm do not fit on the "
+                                     f"bolt circle {circle:.6g} mm")
+        return CircularSplineDimensions(
+            face_width=float(self.face_width if self.face_width is not None
+                             else flexspline.face_width),
+            outer_diameter=outer, root_radius=float(root_r),
+            tip_radius=None if self.tip_radius is None else float(self.tip_radius),
+            bolt_holes=n, bolt_circle_diameter=circle, bolt_hole_diameter=hole)
+
+
+@dataclass(frozen=True)
+class ExportParams:
+    """Tessellation of the STL files (mm, rad).
+
+    Attributes
+    ----------
+    stl_tolerance : float
+        Absolute chordal deviation between the B-rep and the STL facets (mm).
+    stl_angular_tolerance : float
+        Largest angle between adjacent facets along one curve (rad); on small arcs this, not
+        the chordal tolerance, sets the facet count.
+    """
+
+    stl_tolerance: float = 1e-3
+    stl_angular_tolerance: float = math.radians(5.0)
+
+    def __post_init__(self) -> None:
+        for name, unit in (("stl_tolerance", "mm"), ("stl_angular_tolerance", "rad")):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value):
+                raise ParameterError("export." + name, value, "must be a finite number", unit)
+        if not 1e-5 <= self.stl_tolerance <= 0.1:
+            raise ParameterError("export.stl_tolerance", self.stl_tolerance,
+                                 "must lie between 1e-5 mm and 0.1 mm", "mm")
+        if not math.radians(0.5) <= self.stl_angular_tolerance <= math.radians(45.0):
+            raise ParameterError("export.stl_angular_tolerance", self.stl_angular_tolerance,
+                                 "must lie between 0.5 and 45 deg", "rad")

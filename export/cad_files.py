@@ -1,0 +1,101 @@
+"""STEP and STL files of the solids.
+
+* STEP: AP214 (``AP214IS``), millimetres, one named product per file (the part's label, e.g.
+  ``flexspline``), written through an XCAF document so the name reaches the PRODUCT entity.
+* STL: binary, meshed with an *absolute* chordal deviation (mm) and an angular deviation
+  (rad). build123d's ``export_stl`` meshes with a relative deflection, which is not the
+  tolerance a design file states, hence the own mesher call here.
+
+Both write to the path given; :mod:`strainwave.export.commands.build` makes the whole set
+atomic by writing into a temporary folder first.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
+from OCP.BRepMesh import BRepMesh_IncrementalMesh
+from OCP.BRepTools import BRepTools
+from OCP.IFSelect import IFSelect_ReturnStatus
+from OCP.Interface import Interface_Static
+from OCP.Message import Message, Message_Gravity
+from OCP.StlAPI import StlAPI_Writer
+from OCP.STEPCAFControl import STEPCAFControl_Controller, STEPCAFControl_Writer
+from OCP.STEPControl import STEPControl_Controller, STEPControl_StepModelType
+from OCP.TCollection import TCollection_ExtendedString, TCollection_HAsciiString
+from OCP.TDataStd import TDataStd_Name
+from OCP.TDocStd import TDocStd_Document
+from OCP.XCAFApp import XCAFApp_Application
+from OCP.XCAFDoc import XCAFDoc_DocumentTool
+from OCP.XSControl import XSControl_WorkSession
+
+__all__ = ["write_step", "write_stl", "STEP_SCHEMA"]
+
+#: The STEP application protocol written (OCCT's name for AP214 IS).
+STEP_SCHEMA = "AP214IS"
+
+
+def write_step(shape, path: str | Path, name: str) -> Path:
+    """Write ``shape`` (a build123d shape or a TopoDS_Shape) as an AP214 STEP file in mm
+    whose single product is called ``name``.
+
+    Raises
+    ------
+    OSError
+        When OCCT cannot write the file.
+    """
+    topo = getattr(shape, "wrapped", shape)
+    path = Path(path)
+    document = TDocStd_Document(TCollection_ExtendedString("MDTV-XCAF"))
+    XCAFApp_Application.GetApplication_s().InitDocument(document)
+    XCAFDoc_DocumentTool.SetLengthUnit_s(document, 0.001)   # document length unit: mm
+    label = XCAFDoc_DocumentTool.ShapeTool_s(document.Main()).AddShape(topo, False)
+    TDataStd_Name.Set_s(label, TCollection_ExtendedString(name))
+
+    # Only failures on the console: OCCT prints transfer statistics otherwise.
+    for printer in Message.DefaultMessenger_s().Printers():
+        printer.SetTraceLevel(Message_Gravity.Message_Fail)
+    STEPControl_Controller.Init_s()
+    STEPCAFControl_Controller.Init_s()
+    Interface_Static.SetCVal_s("write.step.schema", STEP_SCHEMA)
+    Interface_Static.SetCVal_s("write.step.unit", "MM")
+    Interface_Static.SetIVal_s("write.surfacecurve.mode", 1)
+    writer = STEPCAFControl_Writer(XSControl_WorkSession(), False)
+    writer.SetNameMode(True)
+    writer.SetColorMode(False)
+    writer.SetLayerMode(False)
+    if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
+        raise OSError(f"OCCT could not translate {name!r} to STEP")
+    header = APIHeaderSection_MakeHeader(writer.Writer().Model())
+    if header.IsDone():
+        header.SetName(TCollection_HAsciiString(name))
+        header.SetOriginatingSystem(TCollection_HAsciiString("strainwave"))
+    if writer.Write(str(path)) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise OSError(f"OCCT could not write {str(path)!r}")
+    return path
+
+
+def write_stl(shape, path: str | Path, tolerance: float, angular_tolerance: float) -> Path:
+    """Mesh ``shape`` with an absolute chordal deviation ``tolerance`` (mm) and
+    ``angular_tolerance`` (rad) and write it as a binary STL.
+
+    OCCT meshes shared edges once for both faces, so the facets of a valid solid meet
+    vertex to vertex: the STL is watertight.
+
+    Raises
+    ------
+    OSError
+        When meshing fails or the file cannot be written.
+    """
+    topo = getattr(shape, "wrapped", shape)
+    path = Path(path)
+    BRepTools.Clean_s(topo)   # drop any coarser mesh left on the shape
+    mesh = BRepMesh_IncrementalMesh(topo, tolerance, False, angular_tolerance, True)
+    if not mesh.IsDone():
+        raise OSError(f"OCCT could not mesh the shape for {str(path)!r}")
+    writer = StlAPI_Writer()
+    writer.ASCIIMode = False
+    if not writer.Write(topo, str(path)):
+        raise OSError(f"OCCT could not write {str(path)!r}")
+    return path
