@@ -27,8 +27,8 @@ import numpy as np
 
 from strainwave.profiles import (ConjugateResult, DCAProfile, DesignError, GearParams,
                                  ParameterError, SolverParams, solve)
-from strainwave.profiles.fitting import CSFlank, synthesize_cs_flank
-from strainwave.profiles.swept import active_points, swept_boundary
+from strainwave.profiles.fitting import CSFlank
+from strainwave.profiles.swept import fit_active_flank
 
 from .params import CircularSplineDimensions, flexspline_root_radius, flexspline_tip_radius
 
@@ -255,18 +255,9 @@ def active_cs_flank(gear: GearParams, solver: SolverParams | None = None) -> Act
     result = solve(gear, "exact", "kinematic", solver or SolverParams())
     if not result.success:
         raise DesignError(f"the conjugate solution failed: {result.message}")
-    # The same boundary sampling as strainwave.profiles.analysis.analyze (700 radii over the
-    # CTP's radial range), so both fit the same points.
-    ctp_radius = np.hypot(*np.vstack([piece.points for domain in result.domains
-                                      for piece in domain.pieces if piece.size]).T)
-    boundary = swept_boundary(result.model, result.profile,
-                              np.linspace(ctp_radius.min(), ctp_radius.max(), 700))
-    keep = active_points(boundary)
-    flank = synthesize_cs_flank(result, keep)
-    concave = result.piece("CED-1", "convex").points
-    convex = result.piece("CED-2", "convex").points
-    return ActiveFlank(result=result, flank=flank, concave_points=concave[keep(concave)],
-                       convex_points=convex[keep(convex)])
+    fit = fit_active_flank(result)
+    return ActiveFlank(result=result, flank=fit.flank, concave_points=fit.concave_points,
+                       convex_points=fit.convex_points)
 
 
 def _angle(v: np.ndarray) -> float:

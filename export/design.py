@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from strainwave.cad.params import CircularSplineParams, ExportParams, FlexsplineParams
-from strainwave.profiles import (PRESETS, REFERENCE_GEAR, DCAParams, DesignError, GearParams,
+from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
                                  ParameterError, SolverParams, WaveGeneratorParams)
 
 __all__ = ["Design", "DesignFileError", "load_design", "design_from_mapping", "design_to_mapping",

@@ -16,9 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from strainwave.profiles import SEGMENTS, ConjugateResult, solve
+from strainwave.profiles import ConjugateResult, solve
 
-from .solution import fit_flank
 
 if TYPE_CHECKING:
     from strainwave.profiles.fitting import CSFlank
@@ -143,6 +142,10 @@ def _save(fig, path: Path) -> Path:
     try:
         with os.fdopen(fd, "wb") as handle:
             fig.savefig(handle, format="png", dpi=110)
+        # mkstemp makes the file private; give it what a plain open() would.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -153,9 +156,18 @@ def _save(fig, path: Path) -> Path:
 
 
 def write_solution_plots(design: "Design", folder: Path, method: str = "kinematic") -> list[Path]:
-    """Solve both principles and write ``ced.png`` and ``ctp.png`` into ``folder``."""
+    """Solve both principles and write ``ced.png`` and ``ctp.png`` into ``folder``; the CS
+    flank drawn is the one fitted to the active CTP points, as the solid is made."""
+    from strainwave.profiles import DesignError
+    from strainwave.profiles.swept import fit_active_flank
+
     results = {p: solve(design.gear, p, method, design.solver) for p in ("exact", "approximate")}
-    flanks = {p: fit_flank(r)[0] for p, r in results.items()}
+    flanks = {}
+    for p, r in results.items():
+        try:
+            flanks[p] = fit_active_flank(r).flank
+        except DesignError:
+            flanks[p] = None
     folder = Path(folder)
     return [plot_ced(results, folder / "ced.png"), plot_ctp(results, flanks, folder / "ctp.png")]
 

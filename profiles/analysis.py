@@ -264,10 +264,10 @@ def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
     """
     import time
 
-    from .fitting import sample_cs_flank, synthesize_cs_flank
+    from .fitting import sample_cs_flank
     from .params import SolverParams
     from .solver import solve
-    from .swept import active_points, classify_pieces, swept_boundary
+    from .swept import classify_pieces, fit_active_flank
 
     started = time.perf_counter()
     solver = solver or SolverParams()
@@ -275,13 +275,11 @@ def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
     results = {p: solve(gear, p, "kinematic", solver) for p in principles}
     boundaries, classes, flanks, curves = {}, {}, {}, {}
     for p, result in results.items():
-        ctp_radius = np.hypot(*np.vstack([piece.points for d in result.domains
-                                           for piece in d.pieces if piece.size]).T)
-        radii = np.linspace(ctp_radius.min(), ctp_radius.max(), 700)
-        boundaries[p] = swept_boundary(result.model, result.profile, radii)
-        classes[p] = classify_pieces(result, boundaries[p])
-        flanks[p] = synthesize_cs_flank(result, active_points(boundaries[p]))
-        curves[p] = FlankCurve(sample_cs_flank(flanks[p]))
+        fit = fit_active_flank(result)
+        boundaries[p] = fit.boundary
+        classes[p] = classify_pieces(result, fit.boundary)
+        flanks[p] = fit.flank
+        curves[p] = FlankCurve(sample_cs_flank(fit.flank))
     exact = results["exact"]
     teeth = teeth_in_depth(exact.model, exact.profile, curves["exact"].tip_radius)
     tables = {(cs, kin): backlash(results[kin].model, results[kin].profile, curves[cs], teeth,

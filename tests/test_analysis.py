@@ -14,9 +14,8 @@ import pytest
 
 from strainwave.profiles import DOMAINS, REFERENCE_GEAR, SEGMENTS, solve
 from strainwave.profiles.analysis import FlankCurve, analyze, backlash, trajectory
-from strainwave.profiles.deformation import to_cs_frame
 from strainwave.profiles.fitting import sample_cs_flank, synthesize_cs_flank
-from strainwave.profiles.swept import (classify_piece, ctp_flank, polar_angle, swept_boundary)
+from strainwave.profiles.swept import classify_piece, ctp_flank, swept_boundary
 
 CED1_TOLERANCE_MM = 1e-4     # 0.1 um
 
