@@ -27,20 +27,13 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from strainwave.profiles import DCAProfile, DeformationModel
+from strainwave.profiles.analysis import rotate
 from strainwave.profiles.deformation import to_cs_frame
 
 __all__ = ["FSToothOutline", "fs_tooth_outline", "CSLocalGeometry", "cs_local_geometry",
            "place_fs_teeth", "AngleCheck", "check_angle", "InterferenceSweep", "sweep_2d",
            "rotate", "sample_segment", "space_polyline", "deformed_fs_section",
            "cs_ring_section"]
-
-
-def rotate(points: np.ndarray, angle) -> np.ndarray:
-    """Rotate points (..., 2) counter-clockwise by ``angle`` (rad; broadcasts over ...)."""
-    angle = np.asarray(angle, dtype=float)
-    c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
-    x, y = points[..., 0:1], points[..., 1:2]
-    return np.concatenate([c * x - s * y, s * x + c * y], axis=-1)
 
 
 def _arc(radius: float, a0: float, a1: float, step: float, center=(0.0, 0.0)) -> np.ndarray:
