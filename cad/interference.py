@@ -33,7 +33,7 @@ from strainwave.profiles.deformation import to_cs_frame
 __all__ = ["FSToothOutline", "fs_tooth_outline", "CSLocalGeometry", "cs_local_geometry",
            "place_fs_teeth", "AngleCheck", "check_angle", "InterferenceSweep", "sweep_2d",
            "rotate", "sample_segment", "space_polyline", "deformed_fs_section",
-           "cs_ring_section"]
+           "cs_ring_section", "InterferenceReport", "interference_check"]
 
 
 def _arc(radius: float, a0: float, a1: float, step: float, center=(0.0, 0.0)) -> np.ndarray:
@@ -198,7 +198,7 @@ def place_fs_teeth(model: DeformationModel, theta: float, teeth: np.ndarray,
     phi = 2 pi j / z1 - theta / ratio - theta from the major axis. The solver's frame puts the
     major axis at -phi_H (phi_H = (z1/z2) phi), so the placement is turned by theta + phi_H;
     the neutral curve repeats every pi, and a tooth in the other lobe is placed as its image
-    at phi - pi turned by pi (1 - z1/z2) more. ``fs_rotation`` turns the FS off its assembled
+    at phi - pi turned by pi more. ``fs_rotation`` turns the FS off its assembled
     position (rad, counter-clockwise; a negative control).
     """
     gear = model.gear
@@ -210,7 +210,9 @@ def place_fs_teeth(model: DeformationModel, theta: float, teeth: np.ndarray,
     base = phi - lobe
     q = model.q_of_phi(base)
     kin = model.kinematics(q)
-    turn = theta + gear.teeth_ratio * base + (1.0 - gear.teeth_ratio) * lobe
+    # The neutral curve and its tooth placement are symmetric under a half turn: a tooth in the
+    # other lobe is its image at base, turned by pi.
+    turn = theta + gear.teeth_ratio * base + lobe
     placed = rotate(to_cs_frame(model.kinematics(q[:, None]), points[None, :, :]), turn[:, None])
     return placed, kin.delta_phi + turn
 
@@ -454,3 +456,80 @@ def space_polyline(flank_segments, root_radius: float, step: float = 5e-4) -> np
     root = _arc(root_radius, 0.0, top, step)
     right = np.vstack([root, flank[1:]])
     return np.vstack([right[:0:-1] * [-1.0, 1.0], right])
+
+
+@dataclass(frozen=True)
+class InterferenceReport:
+    """The interference check of a design: the 2D sweep, its verdict against ``tolerance``
+    (mm), the worst angle, and 3D overlap volumes at a few angles (mm^3)."""
+
+    principle: str
+    tolerance: float
+    sweep: InterferenceSweep
+    volume_check: list[tuple[float, float, float]]
+    face_width: float
+
+    @property
+    def interference(self) -> bool:
+        return bool(np.min(self.sweep.min_clearance) < -self.tolerance)
+
+    @property
+    def worst(self) -> dict:
+        a = self.sweep.worst_index
+        pairs = self.sweep.pair_area[a]
+        if pairs:
+            (fs_tooth, cs_tooth), area = max(pairs.items(), key=lambda kv: kv[1])
+        else:
+            (fs_tooth, cs_tooth), area = self.sweep.clearance_pair[a], 0.0
+        volume = next((v for angle, v, _ in self.volume_check
+                       if angle == self.sweep.angles[a]), None)
+        return {"angle": float(self.sweep.angles[a]), "fs_tooth": int(fs_tooth),
+                "cs_tooth": int(cs_tooth), "overlap_area": float(self.sweep.overlap_area[a]),
+                "pair_area": float(area), "overlap_volume": volume,
+                "min_clearance": float(self.sweep.min_clearance[a])}
+
+
+def interference_check(gear, solver, fs_params, cs_params, check_params, angles=None,
+                       principle: str | None = None, progress=None,
+                       volume_angles: int = 3) -> InterferenceReport:
+    """The whole check of a design: the CS as built (active flank, flank offset, radii), the
+    FS deformed by the chosen model, a 2D sweep over ``angles`` (rad; default
+    ``check_params.angles`` over one WG turn) and 3D overlap volumes (extruded deformed FS
+    against the extruded CS ring, both sampled every 10 um) at ``volume_angles`` angles spread
+    over the turn plus the worst 2D angle, each with the 2D overlap area of the same two
+    sections times the width."""
+    from strainwave.profiles import deformation_model
+
+    from .outline import active_cs_flank, circular_spline_outline
+
+    principle = principle or check_params.principle
+    fs_dims = fs_params.resolve(gear)
+    cs_dims = cs_params.resolve(gear, fs_dims)
+    flank = active_cs_flank(gear, solver).flank.offset(cs_params.flank_offset)
+    outline = circular_spline_outline(gear, flank, cs_dims)
+    space = space_polyline(outline.flank, outline.root_radius)
+    cs = cs_local_geometry(space, gear.circular_spline_teeth, cs_dims.outer_diameter / 2)
+    profile = DCAProfile(gear.tooth)
+    fs = fs_tooth_outline(profile, gear.neutral_radius, fs_dims.tip_radius, fs_dims.root_radius,
+                          gear.flexspline_teeth)
+    model = deformation_model(gear, principle)
+    if angles is None:
+        angles = np.linspace(0.0, 2 * math.pi, check_params.angles, endpoint=False)
+    sweep = sweep_2d(model, fs, cs, np.asarray(angles, dtype=float), progress=progress)
+    width = min(fs_dims.face_width, cs_dims.face_width)
+    ring_section = cs_ring_section(space, gear.circular_spline_teeth,
+                                   cs_dims.outer_diameter / 2, step=0.01)
+    ring = ring_section.extrude(width)
+    coarse_fs = fs_tooth_outline(profile, gear.neutral_radius, fs_dims.tip_radius,
+                                 fs_dims.root_radius, gear.flexspline_teeth, step=0.01)
+    picks = sorted({int(i) for i in np.linspace(0, len(sweep.angles), volume_angles,
+                                                endpoint=False)} | {sweep.worst_index})
+    volumes = []
+    for i in picks:
+        theta = float(sweep.angles[i])
+        section = deformed_fs_section(model, coarse_fs, theta, fs_dims.bore_radius)
+        volume = (section.extrude(width) ^ ring).volume()
+        # Against the 2D overlap of the same two sections (all overlaps, shallow included).
+        volumes.append((theta, float(volume), float((section ^ ring_section).area() * width)))
+    return InterferenceReport(principle=principle, tolerance=check_params.tolerance,
+                              sweep=sweep, volume_check=volumes, face_width=width)

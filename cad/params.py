@@ -55,7 +55,8 @@ from strainwave.profiles import DCAProfile, GearParams, ParameterError
 
 __all__ = [
     "FlexsplineShape", "FLEXSPLINE_SHAPES", "FlexsplineParams", "FlexsplineDimensions",
-    "CircularSplineParams", "CircularSplineDimensions", "ExportParams", "flexspline_tip_radius",
+    "CircularSplineParams", "CircularSplineDimensions", "CheckParams", "ExportParams",
+    "flexspline_tip_radius",
     "flexspline_root_radius", "MIN_RIM", "ROOT_CLEARANCE_MODULES",
 ]
 
@@ -72,7 +73,7 @@ def _check_optional_length(section: str, params: object) -> None:
     """Every given (not None) length field of ``params`` is a finite number > 0."""
     for f in fields(params):
         value = getattr(params, f.name)
-        if f.name == "shape" or value is None or f.name == "bolt_holes":
+        if f.name in ("shape", "bolt_holes", "flank_offset") or value is None:
             continue
         key = f"{section}.{f.name}"
         if isinstance(value, bool) or not isinstance(value, (int, float)) \
@@ -272,9 +273,21 @@ class CircularSplineParams:
     bolt_holes: int = 0
     bolt_circle_diameter: float | None = None
     bolt_hole_diameter: float | None = None
+    #: Normal offset of the synthesised flank (mm): > 0 into the CS material (thinner CS
+    #: teeth, more backlash), < 0 into the tooth space (thicker teeth), to test margins.
+    flank_offset: float = 0.0
 
     def __post_init__(self) -> None:
         _check_optional_length("circular_spline", self)
+        value = self.flank_offset
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
+            raise ParameterError("circular_spline.flank_offset", value, "must be a finite number",
+                                 "mm")
+        if abs(value) > 0.05:
+            raise ParameterError("circular_spline.flank_offset", value,
+                                 "must lie between -0.05 and 0.05 mm (a margin, not a redesign)",
+                                 "mm")
         if isinstance(self.bolt_holes, bool) or not isinstance(self.bolt_holes, int) \
                 or self.bolt_holes < 0:
             raise ParameterError("circular_spline.bolt_holes", self.bolt_holes,
@@ -337,6 +350,38 @@ class CircularSplineParams:
             outer_diameter=outer, root_radius=float(root_r),
             tip_radius=None if self.tip_radius is None else float(self.tip_radius),
             bolt_holes=n, bolt_circle_diameter=circle, bolt_hole_diameter=hole)
+
+
+@dataclass(frozen=True)
+class CheckParams:
+    """Settings of the interference check.
+
+    Attributes
+    ----------
+    angles : int
+        WG angles sampled over one full WG turn.
+    tolerance : float
+        Overlap depth (mm) above which the check declares interference (default 0.5 um).
+    principle : "exact" or "approximate"
+        Deformation model that places the FS teeth.
+    """
+
+    angles: int = 720
+    tolerance: float = 5e-4
+    principle: str = "exact"
+
+    def __post_init__(self) -> None:
+        if isinstance(self.angles, bool) or not isinstance(self.angles, int) \
+                or not 1 <= self.angles <= 100_000:
+            raise ParameterError("check.angles", self.angles,
+                                 "must be a whole number from 1 to 100000")
+        if isinstance(self.tolerance, bool) or not isinstance(self.tolerance, (int, float)) \
+                or not math.isfinite(self.tolerance) or not 0 < self.tolerance <= 0.1:
+            raise ParameterError("check.tolerance", self.tolerance,
+                                 "must lie in (0, 0.1] mm", "mm")
+        if self.principle not in ("exact", "approximate"):
+            raise ParameterError("check.principle", self.principle,
+                                 "is not a valid option, must be one of ['exact', 'approximate']")
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,10 @@ Sections and keys (defaults from the paper's reference gear, the ``reference`` p
                       diaphragm_thickness, hub_diameter, hub_bore_diameter, hub_length,
                       flange_diameter, flange_width, flange_thickness
     [circular_spline] face_width, outer_diameter, root_radius, tip_radius, bolt_holes,
-                      bolt_circle_diameter, bolt_hole_diameter
+                      bolt_circle_diameter, bolt_hole_diameter, flank_offset (mm, > 0 thins
+                      the CS teeth, < 0 thickens them)
+    [check]           angles (over one WG turn), tolerance (mm, interference depth),
+                      principle ("exact" | "approximate")
     [export]          stl_tolerance (mm), stl_angular_tolerance_deg
 
 The part sections are optional key by key: a key left out takes the default proportioned to
@@ -36,7 +39,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from strainwave.cad.params import CircularSplineParams, ExportParams, FlexsplineParams
+from strainwave.cad.params import (CheckParams, CircularSplineParams, ExportParams,
+                                   FlexsplineParams)
 from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
                                  ParameterError, SolverParams, WaveGeneratorParams)
 
@@ -63,6 +67,7 @@ class Design:
     solver: SolverParams
     flexspline: FlexsplineParams = FlexsplineParams()
     circular_spline: CircularSplineParams = CircularSplineParams()
+    check: CheckParams = CheckParams()
     export: ExportParams = ExportParams()
 
 
@@ -102,7 +107,10 @@ _SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
         "face_width": ("length", "mm"), "outer_diameter": ("length", "mm"),
         "root_radius": ("length", "mm"), "tip_radius": ("length", "mm"),
         "bolt_holes": ("count", ""), "bolt_circle_diameter": ("length", "mm"),
-        "bolt_hole_diameter": ("length", "mm"),
+        "bolt_hole_diameter": ("length", "mm"), "flank_offset": ("length", "mm"),
+    },
+    "check": {
+        "angles": ("count", ""), "tolerance": ("length", "mm"), "principle": ("choice", ""),
     },
     "export": {
         "stl_tolerance": ("length", "mm"),
@@ -137,6 +145,7 @@ def design_to_mapping(design: Design) -> dict[str, Any]:
                        if v is not None},
         "circular_spline": {k: v for k, v in dataclasses.asdict(design.circular_spline).items()
                             if v is not None},
+        "check": dataclasses.asdict(design.check),
         "export": {"stl_tolerance": design.export.stl_tolerance,
                    # Rounded as the pressure angle is, so 5 deg round-trips bit for bit.
                    "stl_angular_tolerance_deg":
@@ -217,6 +226,7 @@ def _build(m: dict[str, Any]) -> Design:
         solver = SolverParams(**m["solver"])
         flexspline = FlexsplineParams(**m["flexspline"])
         circular_spline = CircularSplineParams(**m["circular_spline"])
+        check = CheckParams(**m["check"])
         export = ExportParams(
             stl_tolerance=m["export"]["stl_tolerance"],
             stl_angular_tolerance=math.radians(m["export"]["stl_angular_tolerance_deg"]))
@@ -228,7 +238,7 @@ def _build(m: dict[str, Any]) -> Design:
     except DesignError as err:
         raise DesignFileError(str(err)) from err
     return Design(name=m["name"], gear=gear, solver=solver, flexspline=flexspline,
-                  circular_spline=circular_spline, export=export)
+                  circular_spline=circular_spline, check=check, export=export)
 
 
 def _toml_message(err: ParameterError) -> str:

@@ -99,3 +99,72 @@ def test_volume_of_the_3d_overlap_is_area_times_width(setup):
     volume = (fs_ring.extrude(width) ^ ring.extrude(width)).volume()
     assert area > 1e-2
     assert volume == pytest.approx(area * width, rel=0.02)
+
+
+def test_deformed_fs_teeth_are_placed_around_the_whole_ring(setup):
+    """The teeth of both lobes sit side by side: their union has the area of their sum (no
+    tooth lands on a neighbour), and tooth j + z1/2 is tooth j turned by a half turn."""
+    import manifold3d
+
+    from strainwave.cad.interference import place_fs_teeth
+
+    analysis, fs, fs_dims, _, _ = setup
+    model = analysis.results["exact"].model
+    z1 = GEAR.flexspline_teeth
+    polys = place_fs_teeth(model, 0.4, np.arange(z1), fs.polygon)[0]
+    sections = [manifold3d.CrossSection([p]) for p in polys]
+    union = manifold3d.CrossSection.batch_boolean(sections, manifold3d.OpType.Add)
+    total = sum(s.area() for s in sections)
+    assert union.area() == pytest.approx(total, rel=1e-3)
+    half = z1 // 2
+    np.testing.assert_allclose(polys[half:], -polys[:half], atol=1e-9)
+    ring = deformed_fs_section(model, fs, 0.4, fs_dims.bore_radius)
+    assert ring.num_contour() == 2                       # teeth outside, bore inside
+
+
+def _check_cli(*args: str, cwd=None):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "strainwave.export.cli", "check", *args],
+                          capture_output=True, text=True, timeout=600, cwd=cwd)
+
+
+def test_check_cli_json_contract():
+    import json
+
+    done = _check_cli("--json", "--angles", "36")
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    assert d["tolerance_um"] == 0.5 and d["interference"] is False
+    assert len(d["angles_deg"]) == len(d["overlap_area_mm2"]) == len(d["min_clearance_um"]) == 36
+    assert {"angle_deg", "fs_tooth", "cs_tooth", "overlap_area_mm2",
+            "overlap_volume_mm3"} <= set(d["worst"])
+    for row in d["volume_check"]:
+        assert row["overlap_volume_mm3"] == pytest.approx(row["area_times_width_mm3"], rel=0.02,
+                                                          abs=1e-6)
+
+
+def test_check_cli_thicker_cs_interferes():
+    import json
+
+    done = _check_cli("--json", "--angles", "12", "--set", "circular_spline.flank_offset=-0.005")
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    assert d["interference"] is True
+    assert all(c < -4.0 for c in d["min_clearance_um"])
+    assert d["worst"]["overlap_volume_mm3"] == pytest.approx(d["worst"]["overlap_area_mm2"]
+                                                             * d["face_width_mm"], rel=0.02)
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    (["--angles", "0"], "--angles"),
+    (["--set", "check.tolerance=-1"], "check.tolerance"),
+    (["--set", "check.principle=\"fuzzy\""], "check.principle"),
+    (["--set", "circular_spline.flank_offset=0.5"], "circular_spline.flank_offset"),
+    (["--principle", "other"], "--principle"),
+])
+def test_check_cli_bad_input(args, named, tmp_path):
+    done = _check_cli(*args, cwd=tmp_path)
+    assert done.returncode == 2 and named in done.stderr
+    assert "Traceback" not in done.stderr and list(tmp_path.iterdir()) == []

@@ -98,7 +98,8 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     try:
         # Quiet (well under a second), so that a design refused here gets one line only.
-        flank = active_cs_flank(design.gear, design.solver).flank
+        flank = active_cs_flank(design.gear, design.solver).flank.offset(
+            design.circular_spline.flank_offset)
         fs_dims = design.flexspline.resolve(design.gear)
         cs_dims = design.circular_spline.resolve(design.gear, fs_dims)
         # The CS root and tip radii against the flank: numpy only, before the kernel loads.
