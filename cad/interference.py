@@ -26,9 +26,11 @@ import manifold3d
 import numpy as np
 from scipy.spatial import cKDTree
 
-from strainwave.profiles import DCAProfile, DeformationModel
+from strainwave.profiles import DeformationModel, GearParams
 from strainwave.profiles.analysis import rotate
 from strainwave.profiles.deformation import to_cs_frame
+
+from .outline import active_cs_flank, circular_spline_outline, flexspline_outline
 
 __all__ = ["FSToothOutline", "fs_tooth_outline", "CSLocalGeometry", "cs_local_geometry",
            "place_fs_teeth", "AngleCheck", "check_angle", "InterferenceSweep", "sweep_2d",
@@ -65,30 +67,26 @@ class FSToothOutline:
     working: np.ndarray
 
 
-def fs_tooth_outline(profile: DCAProfile, neutral_radius: float, tip_radius: float,
-                     root_radius: float, teeth: int, step: float = 5e-3) -> FSToothOutline:
-    """The FS tooth sector of one pitch, with the tip and root arcs of the undeformed FS
-    (about the gear centre (0, -r_m) of the tooth frame).
+def fs_tooth_outline(gear: GearParams, step: float = 5e-3) -> FSToothOutline:
+    """FS tooth 0 of the section that is built (:func:`strainwave.cad.outline.flexspline_outline`),
+    in its tooth frame: the flanks and the tip arc as the solid has them, the root arcs out to
+    the sector edges at +-pi/z1, closed 1 mm below the root.
 
-    The flank is sampled every ``step`` mm: the chord sagitta on the 0.6 mm arcs of the
-    reference tooth is 0.005 um.
+    Sampled every ``step`` mm: the chord sagitta on the 0.6 mm arcs of the reference tooth is
+    0.005 um.
     """
-    centre = np.array([0.0, -neutral_radius])
-    s = np.linspace(0.0, profile.length, max(int(profile.length / step), 50) + 1)
-    right = profile.point(s)                                # A -> D
-    left = right[::-1] * [-1.0, 1.0]                        # D' -> A'
-    half = math.pi / teeth
-
-    def angle(p):
-        return float(_polar(p - centre))
-
-    tip = _arc(tip_radius, angle(left[-1]), angle(right[0]), step, centre)[1:-1]
-    root_right = _arc(root_radius, angle(right[-1]), -half, step, centre)[1:]
-    root_left = _arc(root_radius, half, angle(left[0]), step, centre)[:-1]
-    bottom = _arc(root_radius - 1.0, -half, half, 10 * step, centre)
-    working = np.vstack([left, tip, right])
-    return FSToothOutline(polygon=_ccw(np.vstack([root_left, working, root_right, bottom])),
-                          working=working)
+    outline = flexspline_outline(gear)
+    right, tip, left = outline.segments[0:3], outline.segments[3], outline.segments[4:7]
+    working = np.vstack([sample_segment(seg, step)[(0 if i == 0 else 1):]
+                         for i, seg in enumerate((*right, tip, *left))])   # D -> A -> A' -> D'
+    half = math.pi / gear.flexspline_teeth
+    root = outline.root_radius
+    root_right = _arc(root, -half, float(_polar(working[0])), step)[:-1]
+    root_left = _arc(root, float(_polar(working[-1])), half, step)[1:]
+    bottom = _arc(root - 1.0, half, -half, 10 * step)
+    lift = np.array([0.0, gear.neutral_radius])
+    polygon = _ccw(np.vstack([root_right, working, root_left, bottom]) - lift)
+    return FSToothOutline(polygon=polygon, working=working - lift)
 
 
 class _PolylineDistance:
@@ -500,8 +498,6 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     sections times the width."""
     from strainwave.profiles import deformation_model
 
-    from .outline import active_cs_flank, circular_spline_outline
-
     principle = principle or check_params.principle
     fs_dims = fs_params.resolve(gear)
     cs_dims = cs_params.resolve(gear, fs_dims)
@@ -509,9 +505,7 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     outline = circular_spline_outline(gear, flank, cs_dims)
     space = space_polyline(outline.flank, outline.root_radius)
     cs = cs_local_geometry(space, gear.circular_spline_teeth, cs_dims.outer_diameter / 2)
-    profile = DCAProfile(gear.tooth)
-    fs = fs_tooth_outline(profile, gear.neutral_radius, fs_dims.tip_radius, fs_dims.root_radius,
-                          gear.flexspline_teeth)
+    fs = fs_tooth_outline(gear)
     model = deformation_model(gear, principle)
     if angles is None:
         angles = np.linspace(0.0, 2 * math.pi, check_params.angles, endpoint=False)
@@ -520,8 +514,7 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     ring_section = cs_ring_section(space, gear.circular_spline_teeth,
                                    cs_dims.outer_diameter / 2, step=0.01)
     ring = ring_section.extrude(width)
-    coarse_fs = fs_tooth_outline(profile, gear.neutral_radius, fs_dims.tip_radius,
-                                 fs_dims.root_radius, gear.flexspline_teeth, step=0.01)
+    coarse_fs = fs_tooth_outline(gear, step=0.01)
     picks = sorted({int(i) for i in np.linspace(0, len(sweep.angles), volume_angles,
                                                 endpoint=False)} | {sweep.worst_index})
     volumes = []

@@ -13,7 +13,7 @@ from strainwave.cad.interference import (check_angle, cs_local_geometry, cs_ring
                                          sweep_2d)
 from strainwave.cad.outline import circular_spline_outline
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
-from strainwave.profiles import REFERENCE_GEAR, DCAProfile
+from strainwave.profiles import REFERENCE_GEAR
 from strainwave.profiles.analysis import analyze
 
 TOLERANCE = 5e-4            # the default interference tolerance, 0.5 um
@@ -26,8 +26,7 @@ def setup():
     analysis = analyze(GEAR)
     fs_dims = FlexsplineParams().resolve(GEAR)
     cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
-    fs = fs_tooth_outline(DCAProfile(GEAR.tooth), GEAR.neutral_radius, fs_dims.tip_radius,
-                          fs_dims.root_radius, GEAR.flexspline_teeth)
+    fs = fs_tooth_outline(GEAR)
 
     def cs_for(flank):
         outline = circular_spline_outline(GEAR, flank, cs_dims)

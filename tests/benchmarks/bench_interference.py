@@ -17,7 +17,6 @@ from strainwave.cad.interference import (cs_local_geometry, cs_ring_section, def
 from strainwave.cad.outline import circular_spline_outline
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR as GEAR
-from strainwave.profiles import DCAProfile
 from strainwave.profiles.analysis import analyze
 
 
@@ -30,8 +29,7 @@ def main() -> None:
     outline = circular_spline_outline(GEAR, analysis.flanks["exact"], cs_dims)
     space = space_polyline(outline.flank, outline.root_radius)
     cs = cs_local_geometry(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2)
-    fs = fs_tooth_outline(DCAProfile(GEAR.tooth), GEAR.neutral_radius, fs_dims.tip_radius,
-                          fs_dims.root_radius, GEAR.flexspline_teeth)
+    fs = fs_tooth_outline(GEAR)
     print(f"set-up (analysis, outlines): {time.perf_counter() - start:.2f} s")
     model = analysis.results["exact"].model
     angles = np.linspace(0.0, 2 * math.pi, 720, endpoint=False)
@@ -46,8 +44,7 @@ def main() -> None:
     # moves by 0.003 % against 5 um sampling).
     ring = cs_ring_section(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2, step=0.01)
     cs_solid = ring.extrude(cs_dims.face_width)
-    fs_coarse = fs_tooth_outline(DCAProfile(GEAR.tooth), GEAR.neutral_radius, fs_dims.tip_radius,
-                                 fs_dims.root_radius, GEAR.flexspline_teeth, step=0.01)
+    fs_coarse = fs_tooth_outline(GEAR, step=0.01)
     quarter = 2 * math.pi / GEAR.flexspline_teeth / 4
     start = time.perf_counter()
     fs_ring = deformed_fs_section(model, fs_coarse, 0.3, fs_dims.bore_radius, fs_rotation=quarter)
