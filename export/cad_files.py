@@ -27,10 +27,11 @@ from OCP.TCollection import TCollection_ExtendedString, TCollection_HAsciiString
 from OCP.TDataStd import TDataStd_Name
 from OCP.TDocStd import TDocStd_Document
 from OCP.XCAFApp import XCAFApp_Application
-from OCP.XCAFDoc import XCAFDoc_DocumentTool
+from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
+from OCP.XCAFDoc import XCAFDoc_ColorType, XCAFDoc_DocumentTool
 from OCP.XSControl import XSControl_WorkSession
 
-__all__ = ["write_step", "write_stl", "STEP_SCHEMA"]
+__all__ = ["write_step", "write_assembly_step", "write_stl", "STEP_SCHEMA"]
 
 #: The STEP application protocol written (OCCT's name for AP214 IS).
 STEP_SCHEMA = "AP214IS"
@@ -45,13 +46,32 @@ def write_step(shape, path: str | Path, name: str) -> Path:
     OSError
         When OCCT cannot write the file.
     """
-    topo = getattr(shape, "wrapped", shape)
+    return _write_xcaf([(shape, name, None)], path, name)
+
+
+def write_assembly_step(parts: list[tuple[object, str, tuple[float, float, float]]],
+                        path: str | Path, name: str) -> Path:
+    """Write several shapes into one AP214 STEP file (mm), each a named, coloured product
+    (colour as sRGB in 0..1), e.g. the assembled drive for a visual check in FreeCAD."""
+    return _write_xcaf(parts, path, name)
+
+
+def _write_xcaf(parts, path: str | Path, name: str) -> Path:
     path = Path(path)
     document = TDocStd_Document(TCollection_ExtendedString("MDTV-XCAF"))
     XCAFApp_Application.GetApplication_s().InitDocument(document)
     XCAFDoc_DocumentTool.SetLengthUnit_s(document, 0.001)   # document length unit: mm
-    label = XCAFDoc_DocumentTool.ShapeTool_s(document.Main()).AddShape(topo, False)
-    TDataStd_Name.Set_s(label, TCollection_ExtendedString(name))
+    shapes = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
+    colours = XCAFDoc_DocumentTool.ColorTool_s(document.Main())
+    coloured = False
+    for shape, label_name, rgb in parts:
+        label = shapes.AddShape(getattr(shape, "wrapped", shape), False)
+        TDataStd_Name.Set_s(label, TCollection_ExtendedString(label_name))
+        if rgb is not None:
+            # sRGB: the values the user gives are the ones a viewer shows (and STEP stores).
+            colours.SetColor(label, Quantity_Color(*rgb, Quantity_TypeOfColor.Quantity_TOC_sRGB),
+                             XCAFDoc_ColorType.XCAFDoc_ColorGen)
+            coloured = True
 
     # Only failures on the console: OCCT prints transfer statistics otherwise.
     for printer in Message.DefaultMessenger_s().Printers():
@@ -63,7 +83,7 @@ def write_step(shape, path: str | Path, name: str) -> Path:
     Interface_Static.SetIVal_s("write.surfacecurve.mode", 1)
     writer = STEPCAFControl_Writer(XSControl_WorkSession(), False)
     writer.SetNameMode(True)
-    writer.SetColorMode(False)
+    writer.SetColorMode(coloured)
     writer.SetLayerMode(False)
     if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
         raise OSError(f"OCCT could not translate {name!r} to STEP")
