@@ -17,7 +17,7 @@ from build123d import Edge, Face, Solid, Vector, Wire, extrude
 from strainwave.profiles import DeformationModel, DesignError
 
 from .interference import place_fs_teeth_points
-from .outline import Arc, Line, flexspline_outline
+from .outline import Arc, Line, _rotation, flexspline_outline
 from .solids import _edge
 
 __all__ = ["deformed_flexspline_solid", "overlap_solids"]
@@ -28,11 +28,6 @@ def _moved(segment, rotation: np.ndarray, shift: np.ndarray):
         return Arc(rotation @ segment.center + shift, segment.radius,
                    rotation @ segment.start + shift, rotation @ segment.end + shift, segment.ccw)
     return Line(rotation @ segment.start + shift, rotation @ segment.end + shift)
-
-
-def _rotation(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s], [s, c]])
 
 
 def deformed_flexspline_solid(model: DeformationModel, theta: float, bore_radius: float,

@@ -24,11 +24,11 @@ from dataclasses import dataclass
 
 import manifold3d
 import numpy as np
-from scipy.spatial import cKDTree
 
 from strainwave.profiles import DeformationModel, GearParams
-from strainwave.profiles.analysis import rotate
+from strainwave.profiles.analysis import PolylineDistance, rotate
 from strainwave.profiles.deformation import to_cs_frame
+from strainwave.profiles.swept import polar_angle
 
 from .outline import active_cs_flank, circular_spline_outline, flexspline_outline
 
@@ -43,10 +43,6 @@ def _arc(radius: float, a0: float, a1: float, step: float, center=(0.0, 0.0)) ->
     n = max(int(abs(a1 - a0) * radius / step), 1)
     t = np.linspace(a0, a1, n + 1)
     return np.asarray(center) + radius * np.c_[-np.sin(t), np.cos(t)]
-
-
-def _polar(p: np.ndarray) -> np.ndarray:
-    return np.arctan2(-p[..., 0], p[..., 1])
 
 
 def _ccw(poly: np.ndarray) -> np.ndarray:
@@ -81,38 +77,12 @@ def fs_tooth_outline(gear: GearParams, step: float = 5e-3) -> FSToothOutline:
                          for i, seg in enumerate((*right, tip, *left))])   # D -> A -> A' -> D'
     half = math.pi / gear.flexspline_teeth
     root = outline.root_radius
-    root_right = _arc(root, -half, float(_polar(working[0])), step)[:-1]
-    root_left = _arc(root, float(_polar(working[-1])), half, step)[1:]
+    root_right = _arc(root, -half, float(polar_angle(working[0])), step)[:-1]
+    root_left = _arc(root, float(polar_angle(working[-1])), half, step)[1:]
     bottom = _arc(root - 1.0, half, -half, 10 * step)
     lift = np.array([0.0, gear.neutral_radius])
     polygon = _ccw(np.vstack([root_right, working, root_left, bottom]) - lift)
     return FSToothOutline(polygon=polygon, working=working - lift)
-
-
-class _PolylineDistance:
-    """Exact shortest distance from points to a polyline: nearest vertex (k-d tree), then the
-    two segments beside it."""
-
-    def __init__(self, polyline: np.ndarray) -> None:
-        self.points = polyline
-        self.tree = cKDTree(polyline)
-
-    def __call__(self, points: np.ndarray, bound: float = np.inf) -> np.ndarray:
-        """Distances; inf for points farther than ``bound`` from every vertex (such queries
-        are also the slow ones: a k-d tree of a curve searches long for far points)."""
-        points = points.reshape(-1, 2)
-        gap_to_vertex, k = self.tree.query(points, distance_upper_bound=bound)
-        far = ~np.isfinite(gap_to_vertex)
-        n = len(self.points)
-        k = np.where(far, 0, k)
-        best = np.full(len(points), np.inf)
-        for first in (np.clip(k - 1, 0, n - 2), np.clip(k, 0, n - 2)):
-            a = self.points[first]
-            d = self.points[first + 1] - a
-            u = np.clip(np.einsum("ij,ij->i", points - a, d) / np.einsum("ij,ij->i", d, d), 0, 1)
-            gap = points - a - u[:, None] * d
-            best = np.minimum(best, np.hypot(gap[:, 0], gap[:, 1]))
-        return np.where(far, np.inf, best)
 
 
 @dataclass(frozen=True)
@@ -126,7 +96,7 @@ class CSLocalGeometry:
 
     patch: manifold3d.CrossSection
     boundary: np.ndarray
-    distance: _PolylineDistance
+    distance: PolylineDistance
     tip_radius: float
     root_radius: float
     pitch: float
@@ -137,7 +107,7 @@ class CSLocalGeometry:
     def inside_material(self, points: np.ndarray) -> np.ndarray:
         """True for points (in the frame of any tooth space) inside the CS material."""
         r = np.hypot(points[..., 0], points[..., 1])
-        theta = _polar(points)
+        theta = polar_angle(points)
         theta = theta - np.rint(theta / self.pitch) * self.pitch     # nearest space's frame
         half = np.interp(r, self.flank_radius, self.flank_half_angle)
         return (r > self.tip_radius) & ((r >= self.root_radius) | (np.abs(theta) > half))
@@ -155,7 +125,7 @@ def cs_local_geometry(space: np.ndarray, teeth: int, outer_radius: float,
     pitch = 2 * math.pi / teeth
     tip_radius = float(np.hypot(*space[-1]))
     root_radius = float(np.max(np.hypot(space[:, 0], space[:, 1])))
-    right_corner = _polar(space[-1])            # < 0
+    right_corner = polar_angle(space[-1])            # < 0
     pieces = []
     for k in (1, 0, -1):                        # counter-clockwise to clockwise
         pieces.append(rotate(space, k * pitch))
@@ -181,10 +151,10 @@ def cs_local_geometry(space: np.ndarray, teeth: int, outer_radius: float,
     corner_points = np.vstack([rotate(np.array([space[0], space[-1]]), k * pitch)
                                for k in (-1, 0, 1)])
     return CSLocalGeometry(patch=manifold3d.CrossSection([polygon]), boundary=boundary,
-                           distance=_PolylineDistance(boundary), tip_radius=tip_radius,
+                           distance=PolylineDistance(boundary), tip_radius=tip_radius,
                            root_radius=root_radius, pitch=pitch,
                            flank_radius=r_right[flank][order],
-                           flank_half_angle=np.abs(_polar(right[flank]))[order],
+                           flank_half_angle=np.abs(polar_angle(right[flank]))[order],
                            corners=corner_points)
 
 
@@ -419,7 +389,7 @@ def cs_ring_section(space: np.ndarray, teeth: int, outer_radius: float,
     space = np.vstack([space[:-1][:: max(int(step / spacing), 1)], space[-1:]])
     pitch = 2 * math.pi / teeth
     tip_radius = float(np.hypot(*space[-1]))
-    right_corner = _polar(space[-1])
+    right_corner = polar_angle(space[-1])
     loop = []
     for k in range(teeth):                         # clockwise: k = 0, -1, -2, ...
         loop.append(rotate(space, -k * pitch))
@@ -450,7 +420,7 @@ def space_polyline(flank_segments, root_radius: float, step: float = 5e-4) -> np
     tip corner, from the right flank's segments (root to tip) of the CS outline."""
     flank = np.vstack([sample_segment(seg, step)[(0 if i == 0 else 1):]
                        for i, seg in enumerate(flank_segments)])
-    top = _polar(flank[0])                      # < 0: the flank's root end, right of +Y
+    top = polar_angle(flank[0])                      # < 0: the flank's root end, right of +Y
     root = _arc(root_radius, 0.0, top, step)
     right = np.vstack([root, flank[1:]])
     return np.vstack([right[:0:-1] * [-1.0, 1.0], right])

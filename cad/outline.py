@@ -295,11 +295,6 @@ def _point_at_radius(centre: np.ndarray, radius: float, start: np.ndarray, turn:
     return centre + radius * np.array([math.cos(best[1]), math.sin(best[1])]), extreme
 
 
-def _polar_from_y(point: np.ndarray) -> float:
-    """Polar angle from +Y, counter-clockwise positive (rad)."""
-    return math.atan2(-point[0], point[1])
-
-
 def circular_spline_outline(gear: GearParams, flank: CSFlank,
                             dims: CircularSplineDimensions) -> CircularSplineOutline:
     """The CS tooth outline: z2 tooth spaces from the synthesised flank, 8 segments each.

@@ -33,7 +33,7 @@ from .deformation import DeformationModel, to_cs_frame
 from .meshing import kinematic_equation
 from .tooth import SEGMENTS, DCAProfile
 
-__all__ = ["FlankCurve", "BacklashTable", "backlash", "teeth_in_depth", "Trajectory",
+__all__ = ["PolylineDistance", "FlankCurve", "BacklashTable", "backlash", "teeth_in_depth", "Trajectory",
            "trajectory", "rotate", "MeshingAnalysis", "analyze"]
 
 
@@ -43,6 +43,32 @@ def rotate(points: np.ndarray, angle: float | np.ndarray) -> np.ndarray:
     c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
     x, y = points[..., 0:1], points[..., 1:2]
     return np.concatenate([c * x - s * y, s * x + c * y], axis=-1)
+
+
+class PolylineDistance:
+    """Shortest distance from points to a polyline: the nearest vertex (k-d tree), then the
+    two segments beside it (exact for a polyline sampled densely against the distances)."""
+
+    def __init__(self, polyline: np.ndarray) -> None:
+        self.points = np.asarray(polyline, dtype=float)
+        self.tree = cKDTree(self.points)
+
+    def __call__(self, points: np.ndarray, bound: float = np.inf) -> np.ndarray:
+        """Distances (mm); inf for points farther than ``bound`` from every vertex (such
+        queries are also the slow ones: a k-d tree of a curve searches long for far points)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        gap_to_vertex, k = self.tree.query(points, distance_upper_bound=bound)
+        far = ~np.isfinite(gap_to_vertex)
+        n = len(self.points)
+        k = np.where(far, 0, k)
+        best = np.full(len(points), np.inf)
+        for first in (np.clip(k - 1, 0, n - 2), np.clip(k, 0, n - 2)):
+            a = self.points[first]
+            d = self.points[first + 1] - a
+            u = np.clip(np.einsum("ij,ij->i", points - a, d) / np.einsum("ij,ij->i", d, d), 0, 1)
+            gap = points - a - u[:, None] * d
+            best = np.minimum(best, np.hypot(gap[:, 0], gap[:, 1]))
+        return np.where(far, np.inf, best)
 
 
 class FlankCurve:
@@ -63,7 +89,7 @@ class FlankCurve:
         self.points = points
         self._radius_up = radius[::-1]
         self._angle_up = np.arctan2(-points[::-1, 0], points[::-1, 1])
-        self._tree = cKDTree(points)
+        self._distance = PolylineDistance(points)
 
     @property
     def root_radius(self) -> float:
@@ -93,15 +119,7 @@ class FlankCurve:
         """Shortest distance (mm) from points to the flank polyline; > 0 on the tooth-space
         side and below the CS tip, < 0 inside the CS material."""
         points = np.atleast_2d(points)
-        _, k = self._tree.query(points)
-        n = len(self.points)
-        best = np.full(len(points), np.inf)
-        for a_idx in (np.clip(k - 1, 0, n - 2), np.clip(k, 0, n - 2)):
-            a, b = self.points[a_idx], self.points[a_idx + 1]
-            d = b - a
-            u = np.clip(np.einsum("ij,ij->i", points - a, d) / np.einsum("ij,ij->i", d, d), 0, 1)
-            foot = a + u[:, None] * d
-            best = np.minimum(best, np.hypot(*(points - foot).T))
+        best = self._distance(points)
         radius = np.hypot(points[:, 0], points[:, 1])
         theta = np.arctan2(-points[:, 0], points[:, 1])
         flank_theta = self.angle_at(np.clip(radius, self.tip_radius, self.root_radius))
