@@ -28,6 +28,10 @@ Sections and keys (defaults from the paper's reference gear, the ``reference`` p
 The part sections are optional key by key: a key left out takes the default proportioned to
 the gear that :mod:`strainwave.cad.params` documents (so changing the gear rescales them).
 They are checked against the gear when the file is loaded, before anything is solved.
+
+``name`` (default: the file name without ``.toml``) names the output folder ``out/<name>/``,
+so it must be a plain folder name. ``strainwave init NAME.toml`` writes a file with every key
+above, its unit and what is allowed (:mod:`strainwave.export.design_template`).
 """
 
 from __future__ import annotations
@@ -45,7 +49,7 @@ from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
                                  ParameterError, SolverParams, WaveGeneratorParams)
 
 __all__ = ["Design", "DesignFileError", "load_design", "design_from_mapping", "design_to_mapping",
-           "parse_override", "PRESET_NAMES"]
+           "parse_override", "check_name", "preset_design", "PRESET_NAMES", "SCHEMA"]
 
 PRESET_NAMES = tuple(PRESETS)
 
@@ -71,8 +75,10 @@ class Design:
     export: ExportParams = ExportParams()
 
 
-# key -> (kind, unit) where kind is "length", "angle", "count", "ratio" or "choice"
-_SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
+#: Every key of a design file: section -> key -> (kind, unit), where kind is "length",
+#: "angle", "count", "ratio" or "choice" (what _check_value accepts before the dataclasses
+#: check the range).
+SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     "gear": {
         "module": ("length", "mm"),
         "flexspline_teeth": ("count", ""),
@@ -153,8 +159,15 @@ def design_to_mapping(design: Design) -> dict[str, Any]:
     }
 
 
-def _preset_design(name: str) -> Design:
+def preset_design(name: str) -> Design:
+    """The built-in design ``name`` (a key of PRESETS) with the default solver and parts."""
     return Design(name=name, gear=PRESETS[name], solver=SolverParams())
+
+
+def _shown(value: Any) -> str:
+    """repr of a value for a one-line message, shortened when it is a big table."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _check_value(key: str, kind: str, value: Any) -> Any:
@@ -175,31 +188,49 @@ def _check_value(key: str, kind: str, value: Any) -> Any:
     return value
 
 
+def check_name(value: Any) -> str:
+    """``value`` if it can name a design: it becomes the output folder ``out/<name>/``.
+
+    "." and ".." would put the files into ``out/`` or its parent, a leading dot would hide
+    the folder (and mimic the build's staging folders), blanks at the ends and control
+    characters make names that cannot be typed back. Raises :class:`DesignFileError`.
+
+    Examples
+    --------
+    >>> check_name("my-gear")
+    'my-gear'
+    """
+    if not isinstance(value, str) or not value or value in (".", "..") \
+            or value[0] == "." or value != value.strip() \
+            or any(c in "/\\" or not c.isprintable() for c in value):
+        raise DesignFileError(f"name = {value!r}: must be a folder name: not empty, no path "
+                              "separators, no leading dot, blanks or control characters")
+    return value
+
+
 def design_from_mapping(data: dict[str, Any], base: Design | None = None) -> Design:
     """Validate a TOML-shaped mapping on top of ``base`` (default: the reference preset).
 
     Keys missing from ``data`` keep the base's values. Raises :class:`DesignFileError`.
     """
-    base = base or _preset_design("reference")
+    base = base or preset_design("reference")
     merged = design_to_mapping(base)
     for key, value in data.items():
         if key == "name":
-            if not isinstance(value, str) or not value.strip() or "/" in value or "\\" in value:
-                raise DesignFileError(f"name = {value!r}: must be a non-empty string without "
-                                      "path separators")
-            merged["name"] = value
+            merged["name"] = check_name(value)
             continue
-        if key not in _SCHEMA:
-            raise DesignFileError(f"unknown section or key {key!r}: allowed are 'name' and the "
-                                  f"sections {sorted(_SCHEMA)}")
+        if key not in SCHEMA:
+            raise DesignFileError(f"{key} = {_shown(value)}: unknown section or key; allowed "
+                                  f"are 'name' and the sections {sorted(SCHEMA)}")
         if not isinstance(value, dict):
-            raise DesignFileError(f"[{key}] must be a table of keys, not {value!r}")
+            raise DesignFileError(f"{key} = {_shown(value)}: must be a table of keys, the "
+                                  f"section [{key}]")
         for sub, sub_value in value.items():
             full = f"{key}.{sub}"
-            if sub not in _SCHEMA[key]:
-                raise DesignFileError(f"unknown key {full!r}: allowed in [{key}] are "
-                                      f"{sorted(_SCHEMA[key])}")
-            merged[key][sub] = _check_value(full, _SCHEMA[key][sub][0], sub_value)
+            if sub not in SCHEMA[key]:
+                raise DesignFileError(f"{full} = {_shown(sub_value)}: unknown key; allowed in "
+                                      f"[{key}] are {sorted(SCHEMA[key])}")
+            merged[key][sub] = _check_value(full, SCHEMA[key][sub][0], sub_value)
     # A given concave centre replaces the derived one unless the file also sets the length.
     tooth_given = data.get("tooth", {})
     if ("concave_shift" in tooth_given or "concave_offset" in tooth_given) \
@@ -265,9 +296,12 @@ def parse_override(text: str) -> tuple[str, str, Any]:
     section, _, sub = key.partition(".")
     if key == "name":
         return "name", "", raw.strip('"')
-    if not sub or section not in _SCHEMA or sub not in _SCHEMA[section]:
-        allowed = ", ".join(f"{s}.{k}" for s in _SCHEMA for k in _SCHEMA[s])
-        raise DesignFileError(f"--set {key}: unknown key; allowed keys are name, {allowed}")
+    if section in SCHEMA and sub not in SCHEMA[section]:
+        raise DesignFileError(f"--set {key}={raw}: unknown key; allowed in [{section}] are "
+                              f"{sorted(SCHEMA[section])}")
+    if section not in SCHEMA:
+        raise DesignFileError(f"--set {key}={raw}: unknown key; allowed are name and "
+                              f"SECTION.KEY with SECTION one of {sorted(SCHEMA)}")
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
@@ -302,8 +336,9 @@ def load_design(path: str | Path | None = None, overrides: list[str] | tuple[str
         else:
             data.setdefault(section, {})
             if not isinstance(data[section], dict):
-                raise DesignFileError(f"[{section}] must be a table of keys")
+                raise DesignFileError(f"{section} = {_shown(data[section])}: must be a table "
+                                      f"of keys, the section [{section}]")
             data[section][key] = value
-    base = _preset_design(preset or "reference")
+    base = preset_design(preset or "reference")
     return design_from_mapping(data, base)
 

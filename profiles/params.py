@@ -46,10 +46,26 @@ __all__ = [
     "SolverParams",
     "WaveGeneratorLaw",
     "WAVE_GENERATOR_LAWS",
+    "WHOLE_DEPTH_MODULES",
+    "FLEXSPLINE_TEETH_RANGE",
+    "SOLVER_GRID_LIMIT",
 ]
 
 WaveGeneratorLaw = Literal["ellipse", "cosine"]
 WAVE_GENERATOR_LAWS: tuple[str, ...] = ("ellipse", "cosine")
+
+#: Allowed tooth whole depth h in modules. ISO 53 full depth is 2.25 m and strain wave
+#: gear teeth are shorter (the reference: 1.53 m); outside this band the numbers are a typo
+#: (a depth in the wrong unit, a module of another gear), and the arc checks further down
+#: would blame an innocent key.
+WHOLE_DEPTH_MODULES: tuple[float, float] = (0.5, 2.5)
+#: Allowed FS tooth counts z1. Near 20 the two-lobe wave is out of proportion to the ring
+#: (w0 = m is over 10 % of r_m); above 1000 (ratio 500 at z2 - z1 = 2) nobody makes such a
+#: gear, and the solids (8 edges a tooth) only get slow.
+FLEXSPLINE_TEETH_RANGE: tuple[int, int] = (20, 1000)
+#: Largest profile_samples * angle_grid_points: the solver evaluates the meshing function on
+#: that grid at once (about 25 bytes a point, so 0.5 GiB here).
+SOLVER_GRID_LIMIT = 20_000_000
 
 
 def _require_finite(name: str, value: float, unit: str) -> None:
@@ -104,6 +120,12 @@ class DCAParams:
         if self.whole_depth <= self.addendum:
             raise ParameterError(p + "whole_depth", self.whole_depth,
                                  f"must be larger than tooth.addendum = {self.addendum:.9g} mm", "mm")
+        low, high = WHOLE_DEPTH_MODULES
+        if not low * self.module <= self.whole_depth <= high * self.module:
+            raise ParameterError(
+                p + "whole_depth", self.whole_depth,
+                f"must lie between {low:g} and {high:g} modules ({low * self.module:.6g} to "
+                f"{high * self.module:.6g} mm for the module {self.module:.6g} mm)", "mm")
         sin_a = (self.addendum + self.convex_shift) / self.convex_radius
         if not -1.0 < sin_a <= 1.0:
             raise ParameterError(
@@ -119,9 +141,12 @@ class DCAParams:
                 f"{math.degrees(self.pressure_angle):.6g} deg)", "mm")
         given = (self.concave_shift is not None, self.concave_offset is not None)
         if given[0] != given[1]:
-            missing = "tooth.concave_offset" if given[0] else "tooth.concave_shift"
-            raise ParameterError(missing, None,
-                                 "tooth.concave_shift and tooth.concave_offset go together")
+            # Name the half that was given, with its value: that is what the user typed.
+            have, missing = (("concave_shift", "concave_offset") if given[0]
+                             else ("concave_offset", "concave_shift"))
+            raise ParameterError(p + have, getattr(self, have),
+                                 f"give tooth.{missing} too: the concave centre needs both "
+                                 "(or neither, with tooth.tangent_length)", "mm")
         if self.tangent_length is None and not given[0]:
             raise ParameterError(p + "tangent_length", None,
                                  "give tooth.tangent_length (the concave centre is then derived) "
@@ -277,8 +302,9 @@ class GearParams:
         for name, z in (("gear.flexspline_teeth", z1), ("gear.circular_spline_teeth", z2)):
             if not isinstance(z, (int, np.integer)) or isinstance(z, bool):
                 raise ParameterError(name, z, "must be a whole number")
-        if z1 < 20:
-            raise ParameterError("gear.flexspline_teeth", z1, "must be >= 20")
+        low, high = FLEXSPLINE_TEETH_RANGE
+        if not low <= z1 <= high:
+            raise ParameterError("gear.flexspline_teeth", z1, f"must be from {low} to {high}")
         if z2 <= z1:
             raise ParameterError("gear.circular_spline_teeth", z2,
                                  f"must exceed gear.flexspline_teeth = {z1} (CS fixed, FS output: "
@@ -361,3 +387,8 @@ class SolverParams:
         if 3 * self.min_segment_samples > self.profile_samples:
             raise ParameterError("solver.profile_samples", self.profile_samples,
                                  "must be at least 3 * solver.min_segment_samples")
+        if self.profile_samples * self.angle_grid_points > SOLVER_GRID_LIMIT:
+            raise ParameterError(
+                "solver.profile_samples", self.profile_samples,
+                f"times solver.angle_grid_points = {self.angle_grid_points} must not exceed "
+                f"{SOLVER_GRID_LIMIT:,} (the solver holds that grid in memory at once)")

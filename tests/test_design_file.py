@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from strainwave.export.design import (Design, DesignFileError, design_from_mapping,
+from strainwave.export.design import (SCHEMA, Design, DesignFileError, design_from_mapping,
                                       design_to_mapping, load_design, parse_override)
 from strainwave.profiles import REFERENCE_GEAR, SolverParams
 
@@ -62,3 +62,45 @@ def test_design_is_frozen():
     design = Design(name="x", gear=REFERENCE_GEAR, solver=SolverParams())
     with pytest.raises(AttributeError):
         design.name = "y"  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("name", [".", "..", ".hidden", " padded", "tab\there", "", "a/b",
+                                  "a\\b", 3])
+def test_names_that_cannot_be_an_output_folder_are_refused(name):
+    """The name becomes out/<name>/: "." or ".." would write into out/ or its parent."""
+    with pytest.raises(DesignFileError) as err:
+        design_from_mapping({"name": name})
+    assert str(err.value).startswith(f"name = {name!r}: ")
+
+
+@pytest.mark.parametrize("name", ["my-gear_2", "gear v1.2", "Zahnrad-ä"])
+def test_plain_names_are_accepted(name):
+    assert design_from_mapping({"name": name}).name == name
+
+
+def test_unknown_keys_show_the_value_and_the_keys_of_their_section():
+    with pytest.raises(DesignFileError) as err:
+        design_from_mapping({"tooth": {"colour": "red"}})
+    assert str(err.value).startswith("tooth.colour = 'red': unknown key")
+    assert "'convex_radius'" in str(err.value)
+    with pytest.raises(DesignFileError) as err:
+        parse_override("tooth.colour=red")
+    assert str(err.value).startswith("--set tooth.colour=red: unknown key")
+    assert "'convex_radius'" in str(err.value) and "gear" not in str(err.value)
+    with pytest.raises(DesignFileError) as err:
+        parse_override("paint.colour=red")
+    assert "'tooth'" in str(err.value)
+
+
+def test_schema_covers_the_design_mapping():
+    """Every key design_to_mapping writes is in SCHEMA, and every SCHEMA key is either written
+    or one of those left open (None) in the reference design."""
+    mapping = design_to_mapping(load_design())
+    open_keys = {"tooth.concave_shift", "tooth.concave_offset"}
+    open_keys |= {f"flexspline.{k}" for k in SCHEMA["flexspline"] if k != "shape"}
+    open_keys |= {f"circular_spline.{k}" for k in SCHEMA["circular_spline"]
+                  if k not in ("bolt_holes", "flank_offset")}
+    written = {f"{s}.{k}" for s, keys in mapping.items() if isinstance(keys, dict) for k in keys}
+    schema = {f"{s}.{k}" for s in SCHEMA for k in SCHEMA[s]}
+    assert written <= schema
+    assert schema == written | open_keys and not written & open_keys
