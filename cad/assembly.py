@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import manifold3d
 import numpy as np
 from build123d import Edge, Face, Solid, Vector, Wire, extrude
 
@@ -66,13 +67,56 @@ def deformed_flexspline_solid(model: DeformationModel, theta: float, bore_radius
     return Solid(extrude(face, face_width).wrapped)
 
 
-def overlap_solids(polygons: list[np.ndarray], face_width: float) -> list[Solid]:
-    """Extrude overlap regions (closed polygons, mm) into solids for the assembly."""
-    solids = []
-    for poly in polygons:
-        if len(poly) < 3:
-            continue
-        wire = Wire.make_polygon([Vector(x, y, 0.0) for x, y in poly], close=True)
-        solids.append(Solid(extrude(Face(wire), face_width).wrapped))
-    return solids
+def _clean_polygon(points: np.ndarray, spacing: float = 1e-6) -> np.ndarray:
+    """Drop vertices closer than ``spacing`` (mm) to the previous one: OCCT refuses edges
+    shorter than its confusion tolerance (1e-7 mm), and booleans leave such near-duplicates."""
+    points = np.asarray(points, dtype=float)
+    keep = [0]
+    for i in range(1, len(points)):
+        if np.hypot(*(points[i] - points[keep[-1]])) > spacing:
+            keep.append(i)
+    if len(keep) > 1 and np.hypot(*(points[keep[-1]] - points[keep[0]])) <= spacing:
+        keep.pop()
+    return points[keep]
 
+
+def _area(poly: np.ndarray) -> float:
+    if len(poly) < 3:
+        return 0.0
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def overlap_solids(regions, face_width: float, simplify: float = 5e-5) -> list[Solid]:
+    """Extrude overlap regions into solids from z = 0 to ``face_width`` (mm) for the assembly.
+
+    ``regions``: one sequence of closed contours (n, 2) per region, the outside first, any
+    others holes (as :class:`~strainwave.cad.interference.OverlapRegion` holds them). Each is
+    first simplified to within ``simplify`` mm (default 0.05 um, a tenth of the default
+    interference tolerance): the 5 um samples of a flank sliver would otherwise give some
+    80 side faces per region and tens of MB of STEP for a visual check; the area moves by
+    about 0.2 % on the reference gear's 5 um overlaps. Regions that collapse to fewer than
+    3 distinct points are left out.
+
+    Raises
+    ------
+    DesignError
+        When a region does not give one valid solid.
+    """
+    solids = []
+    for contours in regions:
+        section = manifold3d.CrossSection([np.asarray(c, dtype=float) for c in contours])
+        if simplify > 0:
+            section = section.simplify(simplify)
+        # Outside first: the contour of the largest area.
+        loops = sorted((_clean_polygon(c) for c in section.to_polygons()),
+                       key=lambda c: -abs(_area(c)))
+        if not loops or len(loops[0]) < 3:
+            continue
+        wires = [Wire.make_polygon([Vector(x, y, 0.0) for x, y in loop], close=True)
+                 for loop in loops if len(loop) >= 3]
+        solid = Solid(extrude(Face(wires[0], wires[1:]), face_width).wrapped)
+        if not solid.is_valid:
+            raise DesignError("an overlap region does not extrude into a valid solid")
+        solids.append(solid)
+    return solids

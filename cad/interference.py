@@ -1,4 +1,4 @@
-"""Interference of the assembled, deformed flexspline with the circular spline (2D).
+"""Interference of the assembled, deformed flexspline with the circular spline.
 
 The drive: CS fixed, WG input, FS output. At WG angle theta (counter-clockwise, rad) the FS
 has turned by -theta/ratio and the WG major axis points at theta. Every FS tooth is placed by
@@ -10,7 +10,8 @@ Per angle, every FS tooth within reach of the CS is moved into the frame of the 
 space it is in and intersected (manifold3d CrossSection) with the CS material around that
 space: overlap area per (FS tooth, CS tooth) pair. Its clearance is the shortest distance from
 its flanks and tip to the CS outline (spaces k - 1, k, k + 1), negative (the depth) where the
-two overlap.
+two overlap. :func:`interference_check` adds the 3D overlap volume on the meshes of the
+exported parts (:mod:`strainwave.cad.mesh_check`) at a few angles.
 
 Indexing: FS tooth j sits at the undeformed angle 2 pi j / z1 on the FS; CS tooth space k is
 centred at the polar angle 2 pi k / z2 (k = 0 on +Y); CS tooth k lies between space k and
@@ -20,7 +21,8 @@ space k - 1 (clockwise of space k). Angles from +Y, counter-clockwise positive.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 
 import manifold3d
 import numpy as np
@@ -30,12 +32,13 @@ from strainwave.profiles.analysis import PolylineDistance, rotate
 from strainwave.profiles.deformation import to_cs_frame
 from strainwave.profiles.swept import polar_angle
 
-from .outline import active_cs_flank, circular_spline_outline, flexspline_outline
+from .outline import active_cs_flank, flexspline_outline
 
 __all__ = ["FSToothOutline", "fs_tooth_outline", "CSLocalGeometry", "cs_local_geometry",
            "place_fs_teeth", "AngleCheck", "check_angle", "InterferenceSweep", "sweep_2d",
            "rotate", "sample_segment", "space_polyline", "deformed_fs_section",
-           "cs_ring_section", "InterferenceReport", "interference_check"]
+           "cs_ring_section", "OverlapRegion", "VolumeCheck", "MeshSummary",
+           "InterferenceReport", "interference_check"]
 
 
 def _arc(radius: float, a0: float, a1: float, step: float, center=(0.0, 0.0)) -> np.ndarray:
@@ -191,7 +194,8 @@ class InterferenceSweep:
 
     ``overlap_area[a]``: total overlap at angle a; ``pair_area[a]``: {(FS tooth, CS tooth):
     area} of the overlapping pairs; ``min_clearance[a]``: the smallest signed clearance over
-    the checked teeth (< 0: depth of the deepest overlap), at ``clearance_pair[a]``.
+    the checked teeth (< 0: depth of the deepest overlap), reached by the pair
+    ``clearance_pair[a]`` = (FS tooth, CS tooth).
     """
 
     angles: np.ndarray
@@ -232,11 +236,13 @@ def _polyline_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
 
 def _tooth_distances(cs: CSLocalGeometry, local: np.ndarray, reach: float,
                      stride: int = 8) -> np.ndarray:
-    """Shortest distance of each tooth's working outline (teeth, n, 2) to the CS outline.
+    """Shortest distance of each tooth's working outline (teeth, n, 2) to the CS outline,
+    per half of the outline: (teeth, 2), column 0 the right half (first n // 2 samples, the
+    flank facing CS tooth k of space k), column 1 the left half (facing CS tooth k + 1).
 
     Every ``stride``-th sample first; then, per tooth, the samples within one stride of the
-    best coarse sample on each half (left, right) of the outline: the minimum lies there
-    unless two minima differ by less than the coarse sampling error.
+    best coarse sample on each half: the minimum lies there unless two minima differ by less
+    than the coarse sampling error.
     """
     teeth, n, _ = local.shape
     coarse_index = np.r_[np.arange(0, n, stride), n - 1]
@@ -247,33 +253,47 @@ def _tooth_distances(cs: CSLocalGeometry, local: np.ndarray, reach: float,
     coarse = np.full(low.shape, np.inf)
     coarse[~low] = cs.distance(coarse_points[~low], reach)
     half = coarse_index < n // 2
-    picks = []
-    for side in (half, ~half):
+    result = np.empty((teeth, 2))
+    for column, side in enumerate((half, ~half)):
         masked = np.where(side[None, :], coarse, np.inf)
         centre = coarse_index[np.argmin(masked, axis=1)]
         window = np.clip(centre[:, None] + np.arange(-stride, stride + 1)[None, :], 0, n - 1)
-        picks.append(window)
-    window = np.concatenate(picks, axis=1)
-    fine = cs.distance(np.take_along_axis(local, window[..., None], axis=1),
-                       reach).reshape(teeth, -1)
-    return np.minimum(fine.min(axis=1), coarse.min(axis=1))
+        fine = cs.distance(np.take_along_axis(local, window[..., None], axis=1),
+                           reach).reshape(teeth, -1)
+        result[:, column] = np.minimum(fine.min(axis=1), masked.min(axis=1))
+    return result
+
+
+@dataclass(frozen=True)
+class OverlapRegion:
+    """One overlap of an FS tooth with a CS tooth at one WG angle: its area (mm^2) and its
+    outline in the CS frame (mm), ``contours[0]`` the outside, any others holes."""
+
+    fs_tooth: int
+    cs_tooth: int
+    area: float
+    contours: tuple[np.ndarray, ...]
 
 
 @dataclass(frozen=True)
 class AngleCheck:
     """The FS teeth checked at one WG angle: their signed clearances (mm, < 0 overlap depth),
-    the CS tooth space each sits in, and the overlap areas (mm^2) of the overlapping pairs."""
+    the CS tooth space each sits in, the CS tooth on which its clearance is reached, and the
+    overlap areas (mm^2) of the overlapping (FS tooth, CS tooth) pairs; ``regions`` holds the
+    overlap outlines when :func:`check_angle` was asked for them."""
 
     theta: float
     teeth: np.ndarray
     space: np.ndarray
     clearance: np.ndarray
     pair_area: dict[tuple[int, int], float]
+    cs_tooth: np.ndarray
+    regions: tuple[OverlapRegion, ...] = ()
 
 
 def check_angle(model: DeformationModel, fs: FSToothOutline, cs: CSLocalGeometry,
                 theta: float, reach: float = 0.02, area_depth: float = 2.5e-4,
-                fs_rotation: float = 0.0) -> AngleCheck:
+                fs_rotation: float = 0.0, keep_regions: bool = False) -> AngleCheck:
     """Clearance of every FS tooth within reach of the CS, and the overlaps, at WG angle theta.
 
     A tooth is checked when its tip corner reaches within ``reach`` mm of the CS tip circle.
@@ -284,7 +304,7 @@ def check_angle(model: DeformationModel, fs: FSToothOutline, cs: CSLocalGeometry
     on; shallower overlaps count in the clearance but not in the areas (a 0.25 um sliver along
     a 0.3 mm flank is below 1e-4 mm^2). Clearances above ``reach`` are reported as ``reach``.
     A smooth overlap between two samples (5 um apart) that holds no sample is at most 0.01 um
-    deep on the reference flanks.
+    deep on the reference flanks. ``keep_regions``: also return the overlap outlines.
     """
     z1, z2 = model.gear.flexspline_teeth, model.gear.circular_spline_teeth
     all_teeth = np.arange(z1)
@@ -294,24 +314,35 @@ def check_angle(model: DeformationModel, fs: FSToothOutline, cs: CSLocalGeometry
     work, polar = place_fs_teeth(model, theta, teeth, fs.working, fs_rotation)
     space = np.rint(polar / cs.pitch).astype(int)
     local = rotate(work, (-space * cs.pitch)[:, None])
-    signed = np.minimum(_tooth_distances(cs, local, reach), reach)
+    # Per side of the tooth (0: right half, facing CS tooth k; 1: left, facing k + 1).
+    by_side = np.minimum(_tooth_distances(cs, local, reach), reach)
+    signed, side = by_side.min(axis=1), by_side.argmin(axis=1)
     found: dict[tuple[int, int], float] = {}
+    regions: list[OverlapRegion] = []
     near = np.flatnonzero(signed < reach)
     if near.size:
         # Depth of samples inside the CS material, all teeth in one distance query.
         inside = cs.inside_material(local[near])
         rows, cols = np.nonzero(inside)
         if rows.size:
-            deepest = np.zeros(near.size)
-            np.maximum.at(deepest, rows, cs.distance(local[near][rows, cols]))
-            signed[near] = np.where(inside.any(axis=1), -deepest, signed[near])
-        # CS tip corners inside a tooth (a corner can dig in between two samples).
+            deepest = np.zeros((near.size, 2))
+            np.maximum.at(deepest, (rows, (cols >= local.shape[1] // 2).astype(int)),
+                          cs.distance(local[near][rows, cols]))
+            hit = inside.any(axis=1)
+            signed[near[hit]] = -deepest[hit].max(axis=1)
+            side[near[hit]] = deepest[hit].argmax(axis=1)
+        # CS tip corners inside a tooth (a corner can dig in between two samples); a corner
+        # right of the space axis belongs to CS tooth k.
         polys = rotate(place_fs_teeth(model, theta, teeth[near], fs.polygon, fs_rotation)[0],
                        (-space[near] * cs.pitch)[:, None])
         corners_in = _inside_polygons(cs.corners, polys)
         for n in np.flatnonzero(corners_in.any(axis=1)):
-            depth = _polyline_distance(cs.corners[corners_in[n]], local[near[n]]).max()
-            signed[near[n]] = min(signed[near[n]], -float(depth))
+            corners = cs.corners[corners_in[n]]
+            depth = _polyline_distance(corners, local[near[n]])
+            deepest_corner = int(np.argmax(depth))
+            if -depth[deepest_corner] < signed[near[n]]:
+                signed[near[n]] = -float(depth[deepest_corner])
+                side[near[n]] = 0 if corners[deepest_corner, 0] > 0 else 1
         for n in np.flatnonzero(signed[near] < -area_depth):
             i, k = near[n], int(space[near[n]])
             overlap = manifold3d.CrossSection([polys[n]]) ^ cs.patch
@@ -322,8 +353,20 @@ def check_angle(model: DeformationModel, fs: FSToothOutline, cs: CSLocalGeometry
                 cx = float(np.mean(np.vstack(outline)[:, 0]))
                 key = (int(teeth[i]), (k if cx > 0 else k + 1) % z2)
                 found[key] = found.get(key, 0.0) + piece.area()
+                if keep_regions:
+                    # Outside first: the contour of the largest area.
+                    order = sorted(outline, key=lambda c: -abs(_signed_area(c)))
+                    regions.append(OverlapRegion(
+                        fs_tooth=key[0], cs_tooth=key[1], area=float(piece.area()),
+                        contours=tuple(rotate(np.asarray(c), k * cs.pitch) for c in order)))
     return AngleCheck(theta=float(theta), teeth=teeth, space=np.remainder(space, z2),
-                      clearance=signed, pair_area=found)
+                      clearance=signed, pair_area=found,
+                      cs_tooth=np.remainder(space + side, z2), regions=tuple(regions))
+
+
+def _signed_area(poly: np.ndarray) -> float:
+    x, y = np.asarray(poly)[:, 0], np.asarray(poly)[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
 def sweep_2d(model: DeformationModel, fs: FSToothOutline, cs: CSLocalGeometry,
@@ -342,7 +385,7 @@ def sweep_2d(model: DeformationModel, fs: FSToothOutline, cs: CSLocalGeometry,
         checked[a] = result.teeth.size
         m = int(np.argmin(result.clearance))
         clearance[a] = result.clearance[m]
-        pairs.append((int(result.teeth[m]), int(result.space[m])))
+        pairs.append((int(result.teeth[m]), int(result.cs_tooth[m])))
         pair_area.append(result.pair_area)
         total[a] = sum(result.pair_area.values())
         if progress is not None:
@@ -427,15 +470,66 @@ def space_polyline(flank_segments, root_radius: float, step: float = 5e-4) -> np
 
 
 @dataclass(frozen=True)
+class VolumeCheck:
+    """The 3D overlap at one WG angle ``angle`` (rad), sweep angle ``index`` (None when the
+    angle is not one of the sweep's), mm^3.
+
+    ``overlap_volume``: the deformed FS band against the CS on the part meshes
+    (:mod:`strainwave.cad.mesh_check`), split per (FS tooth, CS tooth) in ``pair_volume``;
+    ``area_times_width``: the 2D check's overlap area at that angle times the band width;
+    ``section_volume`` and ``section_area_times_width``: the extruded 10 um sections of the
+    whole deformed FS ring and the CS ring, intersected in 3D and in 2D (every overlap,
+    shallow ones included); ``seconds``: time of the part-mesh check at this angle.
+    """
+
+    angle: float
+    index: int | None
+    overlap_volume: float
+    area_times_width: float
+    section_volume: float
+    section_area_times_width: float
+    pair_volume: dict[tuple[int, int], float]
+    seconds: float
+
+    @property
+    def relative_difference(self) -> float | None:
+        """overlap_volume / area_times_width - 1, None without a 2D overlap."""
+        if self.area_times_width <= 0:
+            return None
+        return self.overlap_volume / self.area_times_width - 1.0
+
+
+@dataclass(frozen=True)
+class MeshSummary:
+    """The part meshes of the 3D check: triangle counts (``circular_spline``, ``flexspline``
+    as the STL holds them, ``flexspline_band`` after trimming), the STL tolerances they were
+    made with (mm, rad), the axial band (z from, z to; mm) and the set-up time (s)."""
+
+    triangles: dict[str, int]
+    tolerance: float
+    angular_tolerance: float
+    band: tuple[float, float]
+    seconds: float
+
+
+@dataclass(frozen=True)
 class InterferenceReport:
     """The interference check of a design: the 2D sweep, its verdict against ``tolerance``
-    (mm), the worst angle, and 3D overlap volumes at a few angles (mm^3)."""
+    (mm), the worst angle, and 3D overlap volumes at a few angles (mm^3) on the part meshes.
+
+    ``model``, ``fs`` and ``cs`` are the deformation model and the 2D geometry the sweep
+    used, kept so that :meth:`overlap_regions` can look at any other angle.
+    """
 
     principle: str
     tolerance: float
     sweep: InterferenceSweep
-    volume_check: list[tuple[float, float, float]]
+    volume_check: list[VolumeCheck]
     face_width: float
+    mesh: MeshSummary
+    model: DeformationModel = field(repr=False, compare=False)
+    fs: FSToothOutline = field(repr=False, compare=False)
+    cs: CSLocalGeometry = field(repr=False, compare=False)
 
     @property
     def interference(self) -> bool:
@@ -443,36 +537,67 @@ class InterferenceReport:
 
     @property
     def worst(self) -> dict:
+        """The worst angle (largest overlap area, else smallest clearance) and its pair (the
+        largest overlap there, else the smallest clearance); rad, mm, mm^2, mm^3."""
         a = self.sweep.worst_index
         pairs = self.sweep.pair_area[a]
         if pairs:
             (fs_tooth, cs_tooth), area = max(pairs.items(), key=lambda kv: kv[1])
         else:
             (fs_tooth, cs_tooth), area = self.sweep.clearance_pair[a], 0.0
-        volume = next((v for angle, v, _ in self.volume_check
-                       if angle == self.sweep.angles[a]), None)
+        volume = next((row.overlap_volume for row in self.volume_check if row.index == a), None)
         return {"angle": float(self.sweep.angles[a]), "fs_tooth": int(fs_tooth),
                 "cs_tooth": int(cs_tooth), "overlap_area": float(self.sweep.overlap_area[a]),
                 "pair_area": float(area), "overlap_volume": volume,
                 "min_clearance": float(self.sweep.min_clearance[a])}
 
+    def overlap_regions(self, theta: float) -> tuple[OverlapRegion, ...]:
+        """The overlaps (deeper than the 2D check's area depth) at WG angle ``theta`` (rad)."""
+        return check_angle(self.model, self.fs, self.cs, float(theta), keep_regions=True).regions
+
 
 def interference_check(gear, solver, fs_params, cs_params, check_params, angles=None,
-                       principle: str | None = None, progress=None,
-                       volume_angles: int = 3) -> InterferenceReport:
-    """The whole check of a design: the CS as built (active flank, flank offset, radii), the
-    FS deformed by the chosen model, a 2D sweep over ``angles`` (rad; default
-    ``check_params.angles`` over one WG turn) and 3D overlap volumes (extruded deformed FS
-    against the extruded CS ring, both sampled every 10 um) at ``volume_angles`` angles spread
-    over the turn plus the worst 2D angle, each with the 2D overlap area of the same two
-    sections times the width."""
+                       principle: str | None = None, progress=None, volume_angles: int = 3,
+                       parts=None, export_params=None) -> InterferenceReport:
+    """The whole check of a design.
+
+    2D: the FS deformed by the chosen model against the CS section as built (``parts[1]``'s
+    outline: active flank, flank offset, radii), swept over ``angles`` (rad; default
+    ``check_params.angles`` over one WG turn). 3D at ``volume_angles`` angles spread over the
+    turn plus the worst 2D angle: the part meshes (:func:`strainwave.cad.mesh_check.
+    mesh_interference`, the STL tolerances of ``export_params``, default
+    :class:`~strainwave.cad.params.ExportParams`) intersected, beside the 2D area times the
+    width and the extruded-section comparison of :class:`VolumeCheck`.
+
+    ``parts``: (flexspline, circular spline) :class:`~strainwave.cad.solids.PartSolid` built
+    from this design, when the caller has them; built here otherwise (about 3 s).
+
+    Raises
+    ------
+    DesignError
+        When the flank cannot be synthesised, the parts cannot be built or meshed.
+    ValueError
+        When ``parts`` are not a flexspline and a circular spline.
+    """
     from strainwave.profiles import deformation_model
 
+    from .mesh_check import mesh_interference
+    from .params import ExportParams
+
     principle = principle or check_params.principle
+    export_params = export_params or ExportParams()
     fs_dims = fs_params.resolve(gear)
     cs_dims = cs_params.resolve(gear, fs_dims)
-    flank = active_cs_flank(gear, solver).flank.offset(cs_params.flank_offset)
-    outline = circular_spline_outline(gear, flank, cs_dims)
+    if parts is None:
+        from .solids import build_circular_spline, build_flexspline
+
+        flank = active_cs_flank(gear, solver).flank.offset(cs_params.flank_offset)
+        parts = (build_flexspline(gear, fs_dims), build_circular_spline(gear, flank, cs_dims))
+    fs_part, cs_part = parts
+    if (fs_part.name, cs_part.name) != ("flexspline", "circular_spline"):
+        raise ValueError(f"parts must be (flexspline, circular_spline), not "
+                         f"({fs_part.name!r}, {cs_part.name!r})")
+    outline = cs_part.outline                # the section the CS solid was made from
     space = space_polyline(outline.flank, outline.root_radius)
     cs = cs_local_geometry(space, gear.circular_spline_teeth, cs_dims.outer_diameter / 2)
     fs = fs_tooth_outline(gear)
@@ -480,7 +605,10 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     if angles is None:
         angles = np.linspace(0.0, 2 * math.pi, check_params.angles, endpoint=False)
     sweep = sweep_2d(model, fs, cs, np.asarray(angles, dtype=float), progress=progress)
-    width = min(fs_dims.face_width, cs_dims.face_width)
+
+    meshes = mesh_interference(gear, fs_part, cs_part, export_params.stl_tolerance,
+                               export_params.stl_angular_tolerance)
+    width = meshes.band[1] - meshes.band[0]
     ring_section = cs_ring_section(space, gear.circular_spline_teeth,
                                    cs_dims.outer_diameter / 2, step=0.01)
     ring = ring_section.extrude(width)
@@ -490,9 +618,19 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     volumes = []
     for i in picks:
         theta = float(sweep.angles[i])
+        started = time.perf_counter()
+        overlap = meshes.overlap(model, theta)
+        seconds = time.perf_counter() - started
         section = deformed_fs_section(model, coarse_fs, theta, fs_dims.bore_radius)
-        volume = (section.extrude(width) ^ ring).volume()
-        # Against the 2D overlap of the same two sections (all overlaps, shallow included).
-        volumes.append((theta, float(volume), float((section ^ ring_section).area() * width)))
+        volumes.append(VolumeCheck(
+            angle=theta, index=i, overlap_volume=overlap.volume,
+            area_times_width=float(sweep.overlap_area[i] * width),
+            section_volume=float((section.extrude(width) ^ ring).volume()),
+            section_area_times_width=float((section ^ ring_section).area() * width),
+            pair_volume=overlap.pair_volume, seconds=seconds))
+    summary = MeshSummary(triangles=dict(meshes.triangles), tolerance=meshes.tolerance,
+                          angular_tolerance=meshes.angular_tolerance, band=meshes.band,
+                          seconds=meshes.seconds)
     return InterferenceReport(principle=principle, tolerance=check_params.tolerance,
-                              sweep=sweep, volume_check=volumes, face_width=width)
+                              sweep=sweep, volume_check=volumes, face_width=width, mesh=summary,
+                              model=model, fs=fs, cs=cs)

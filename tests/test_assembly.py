@@ -1,9 +1,12 @@
-"""assembly.step: the CS and the FS deformed at one WG angle, named and coloured."""
+"""assembly.step: the CS and the FS deformed at one WG angle, named and coloured, and the
+overlap regions of the interference check as red solids."""
 
 from __future__ import annotations
 
 import json
+import math
 import os
+import re
 import shutil
 import subprocess
 import textwrap
@@ -11,49 +14,89 @@ import textwrap
 import pytest
 
 from strainwave.cad.assembly import deformed_flexspline_solid
-from strainwave.cad.outline import active_cs_flank
-from strainwave.cad.params import CircularSplineParams, FlexsplineParams
-from strainwave.cad.solids import build_circular_spline
-from strainwave.export.cad_files import write_assembly_step
+from strainwave.cad.params import CheckParams, CircularSplineParams, FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR as GEAR
-from strainwave.profiles import deformation_model
+from strainwave.profiles import SolverParams, deformation_model
 
 
 @pytest.fixture(scope="module")
-def assembly(tmp_path_factory):
+def checked():
+    """The reference gear with CS teeth 5 um too thick: its parts and a short check."""
+    from strainwave.cad.interference import interference_check
+    from strainwave.cad.outline import active_cs_flank
+    from strainwave.cad.solids import build_circular_spline, build_flexspline
+    from strainwave.export.design import Design
+
+    design = Design("thick", GEAR, SolverParams(),
+                    circular_spline=CircularSplineParams(flank_offset=-0.005),
+                    check=CheckParams(angles=4))
+    fs_dims = design.flexspline.resolve(GEAR)
+    cs_dims = design.circular_spline.resolve(GEAR, fs_dims)
+    flank = active_cs_flank(GEAR).flank.offset(-0.005)
+    parts = (build_flexspline(GEAR, fs_dims), build_circular_spline(GEAR, flank, cs_dims))
+    report = interference_check(GEAR, design.solver, design.flexspline, design.circular_spline,
+                                design.check, volume_angles=1, parts=parts)
+    return design, parts, report
+
+
+@pytest.fixture(scope="module")
+def assembly(checked, tmp_path_factory):
+    from strainwave.export.interference_files import write_interference_assembly
+
+    design, parts, report = checked
+    path = tmp_path_factory.mktemp("assembly") / "assembly.step"
+    written = write_interference_assembly(design, report, path, angle=math.radians(7.5),
+                                          parts=parts)
+    return written, report
+
+
+def test_deformed_flexspline_is_one_valid_solid():
     fs_dims = FlexsplineParams().resolve(GEAR)
-    cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
     fs = deformed_flexspline_solid(deformation_model(GEAR, "exact"), 0.3, fs_dims.bore_radius,
                                    fs_dims.face_width)
-    cs = build_circular_spline(GEAR, active_cs_flank(GEAR).flank, cs_dims).solid
-    path = tmp_path_factory.mktemp("assembly") / "assembly.step"
-    write_assembly_step([(cs, "circular_spline", (0.6, 0.6, 0.65)),
-                         (fs, "flexspline_deformed", (0.2, 0.5, 0.9))], path, "assembly")
-    return path, fs
-
-
-def test_deformed_flexspline_is_one_valid_solid(assembly):
-    _, fs = assembly
     assert fs.is_valid
     # 160 teeth of 8 exact edges each (lines and circles) plus joints and the bore.
     assert len(fs.faces()) > 160 * 8
 
 
-def test_assembly_step_holds_two_named_coloured_products(assembly):
-    """The STEP text itself: one PRODUCT per part, under its name, and a colour for each.
+def test_assembly_step_holds_named_coloured_products(assembly):
+    """The STEP text itself: one PRODUCT per part and per overlap region, under its name,
+    and their colours (overlaps red).
 
     (FreeCAD 0.20.2's STEP importer with names, Import.open, crashes headless here even on
     two boxes, so the names are read from the file, and FreeCAD checks the solids below.)
     """
-    import re
-
-    path, _ = assembly
-    text = path.read_text()
+    written, report = assembly
+    regions = report.overlap_regions(written.angle)
+    assert written.angle == pytest.approx(math.radians(7.5))
+    assert written.overlaps == len(regions) > 10
+    text = written.path.read_text()
     products = re.findall(r"PRODUCT\('([^']*)'", text)
-    assert sorted(products) == ["circular_spline", "flexspline_deformed"]
+    expected = ["circular_spline", "flexspline_deformed"] + [f"overlap_{i}" for i in
+                                                             range(1, written.overlaps + 1)]
+    assert sorted(products) == sorted(expected)
     colours = re.findall(r"COLOUR_RGB\('[^']*',([0-9.E+-]+),([0-9.E+-]+),([0-9.E+-]+)\)", text)
     rgb = {tuple(round(float(v), 2) for v in c) for c in colours}
-    assert {(0.6, 0.6, 0.65), (0.2, 0.5, 0.9)} <= rgb
+    # OCCT writes pure red (1, 0, 0) as STEP's predefined colour 'red', not as COLOUR_RGB.
+    named = re.findall(r"DRAUGHTING_PRE_DEFINED_COLOUR\('([^']*)'\)", text)
+    assert rgb | {(1.0, 0.0, 0.0) for name in named if name == "red"} \
+        == {(0.6, 0.6, 0.65), (0.2, 0.5, 0.9), (1.0, 0.0, 0.0)}
+    # One style per product: every overlap solid carries the (shared) red.
+    assert len(re.findall(r"=\s*STYLED_ITEM\(", text)) == len(expected)
+
+
+def test_overlap_solids_are_the_2d_overlaps_over_the_width(checked):
+    """The red solids hold the 2D overlap area of that angle times the band width (their
+    outlines simplified to 0.05 um move it by about 0.2 %)."""
+    from strainwave.cad.assembly import overlap_solids
+
+    _, _, report = checked
+    regions = report.overlap_regions(math.radians(7.5))
+    solids = overlap_solids([r.contours for r in regions], report.face_width)
+    assert len(solids) == len(regions)
+    area = sum(r.area for r in regions)
+    assert sum(s.volume for s in solids) == pytest.approx(area * report.face_width, rel=5e-3)
+    assert all(s.is_valid for s in solids)
 
 
 _FREECAD_SCRIPT = textwrap.dedent("""
@@ -62,7 +105,8 @@ _FREECAD_SCRIPT = textwrap.dedent("""
     shape = Part.Shape()
     shape.read(os.environ["SW_STEP"])
     with open(os.environ["SW_RESULT"], "w") as handle:
-        json.dump({"valid": shape.isValid(), "solids": len(shape.Solids)}, handle)
+        json.dump({"valid": shape.isValid(), "solids": len(shape.Solids),
+                   "valid_solids": sum(s.isValid() for s in shape.Solids)}, handle)
 """)
 
 
@@ -72,13 +116,14 @@ def test_freecad_opens_the_assembly(assembly, tmp_path):
         if os.environ.get("CI") == "true":
             pytest.fail("freecadcmd is missing in CI: .ci/run must install freecad-python3")
         pytest.skip("freecadcmd not found (apt-get install freecad-python3)")
-    path, _ = assembly
+    written, _ = assembly
     script, result = tmp_path / "check.py", tmp_path / "result.json"
     script.write_text(_FREECAD_SCRIPT)
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
-    env.update(SW_STEP=str(path), SW_RESULT=str(result))
+    env.update(SW_STEP=str(written.path), SW_RESULT=str(result))
     done = subprocess.run([freecad, str(script)], capture_output=True, text=True, env=env,
-                          timeout=300, cwd=tmp_path)
+                          timeout=600, cwd=tmp_path)
     assert result.exists(), done.stdout[-2000:] + done.stderr[-2000:]
-    report = json.loads(result.read_text())
-    assert report == {"valid": True, "solids": 2}
+    solids = 2 + written.overlaps
+    assert json.loads(result.read_text()) == {"valid": True, "solids": solids,
+                                              "valid_solids": solids}

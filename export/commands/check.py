@@ -1,20 +1,35 @@
-"""``strainwave check``: does the deformed FS collide with the CS anywhere in a WG turn?"""
+"""``strainwave check``: does the deformed FS collide with the CS anywhere in a WG turn?
+
+With ``--out DIR`` it also writes ``interference.csv`` and ``assembly.step`` into DIR
+(:mod:`strainwave.export.interference_files`), atomically: both are made in a temporary folder
+beside DIR, which is then renamed to DIR (or, when DIR exists, each file is renamed into it),
+so a failed or interrupted run leaves nothing behind.
+"""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
+import os
+import shutil
 import sys
+import tempfile
+from pathlib import Path
 
-from .common import InputError, add_design_arguments, read_design
+from .common import InputError, add_design_arguments, check_folder_option, read_design
+
+#: The files ``--out`` writes.
+OUT_FILES = ("interference.csv", "assembly.step")
 
 NAME = "check"
 HELP = "interference of the deformed flexspline with the circular spline over a WG turn"
 DESCRIPTION = ("Place every FS tooth by the deformation model at sampled WG angles and "
                "intersect it with the CS as built (manifold3d): overlap areas, the smallest "
-               "clearance per angle, 3D overlap volumes, and the verdict against the design's "
-               "tolerance (check.tolerance, default 0.5 um).")
+               "clearance per angle, 3D overlap volumes on the meshes of the built parts, and the "
+               "verdict against the design's tolerance (check.tolerance, default 0.5 um). With "
+               "--out DIR also interference.csv and assembly.step (FreeCAD).")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,6 +39,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--principle", choices=("exact", "approximate"),
                         help="deformation model that places the FS (default: check.principle)")
     parser.add_argument("--json", action="store_true", help="print one JSON object to stdout")
+    parser.add_argument("--out", type=Path, metavar="DIR",
+                        help="also write interference.csv and assembly.step into DIR")
+    parser.add_argument("--assembly-angle", type=float, metavar="DEG",
+                        help="WG angle of the FS in assembly.step (default: the worst angle)")
 
 
 def _progress(done: int, total: int) -> None:
@@ -35,23 +54,64 @@ def _progress(done: int, total: int) -> None:
             print(file=sys.stderr)
 
 
+def _output_problem(out: Path) -> str | None:
+    """Why ``--out`` cannot be written (None when it can): its nearest existing ancestor
+    must be a writable folder."""
+    check_folder_option("--out", out)
+    for ancestor in out.absolute().parents:
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                return f"--out {str(out)!r}: {str(ancestor)!r} is not a folder"
+            if not os.access(ancestor, os.W_OK | os.X_OK):
+                return f"--out {str(out)!r}: {str(ancestor)!r} is not writable"
+            return None
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
-    from strainwave.cad.interference import interference_check
     from strainwave.profiles import DesignError
 
     design = read_design(args)
     if args.angles is not None and not 1 <= args.angles <= 100_000:
         raise InputError(f"--angles {args.angles}: must be a whole number from 1 to 100000")
+    if args.assembly_angle is not None:
+        if args.out is None:
+            raise InputError("--assembly-angle: needs --out DIR (it sets the angle of "
+                             "assembly.step)")
+        if not math.isfinite(args.assembly_angle):
+            raise InputError(f"--assembly-angle {args.assembly_angle}: must be a finite "
+                             "angle in degrees")
+    if args.out is not None and (problem := _output_problem(args.out)):
+        raise InputError(problem)
     angles = None
     if args.angles is not None:
         angles = [2 * math.pi * i / args.angles for i in range(args.angles)]
     try:
+        from strainwave.cad.interference import interference_check
+        from strainwave.cad.outline import active_cs_flank
+        from strainwave.cad.solids import build_circular_spline, build_flexspline
+
+        # The parts once, for the mesh check and the assembly.
+        flank = active_cs_flank(design.gear, design.solver).flank.offset(
+            design.circular_spline.flank_offset)
+        fs_dims = design.flexspline.resolve(design.gear)
+        cs_dims = design.circular_spline.resolve(design.gear, fs_dims)
+        parts = (build_flexspline(design.gear, fs_dims),
+                 build_circular_spline(design.gear, flank, cs_dims))
         report = interference_check(design.gear, design.solver, design.flexspline,
                                     design.circular_spline, design.check, angles,
-                                    args.principle, progress=_progress)
+                                    args.principle, progress=_progress, parts=parts,
+                                    export_params=design.export)
     except DesignError as err:
         raise InputError(f"design {design.name!r} cannot be checked: {err}") from None
     data = check_to_dict(report)
+    assembly = None
+    if args.out is not None:
+        theta = None if args.assembly_angle is None else math.radians(args.assembly_angle)
+        assembly = _write_outputs(design, report, parts, args.out, theta)
+        data["assembly"] = {"angle_deg": math.degrees(assembly.angle),
+                            "overlap_solids": assembly.overlaps,
+                            "files": list(OUT_FILES), "folder": str(args.out)}
     if args.json:
         data["design"] = design.name
         json.dump(data, sys.stdout, allow_nan=False)
@@ -64,10 +124,62 @@ def run(args: argparse.Namespace) -> int:
         print(f"verdict: {verdict} (tolerance {data['tolerance_um']:g} um); smallest clearance "
               f"{min(data['min_clearance_um']):.3f} um at WG {worst['angle_deg']:.2f} deg "
               f"(FS tooth {worst['fs_tooth']}, CS tooth {worst['cs_tooth']})")
+        mesh = data["mesh_check"]
+        print(f"3D on the part meshes ({mesh['triangles']['flexspline_band']} FS band and "
+              f"{mesh['triangles']['circular_spline']} CS triangles, "
+              f"{mesh['stl_tolerance_um']:g} um chordal):")
         for row in data["volume_check"]:
-            print(f"  3D at WG {row['angle_deg']:7.2f} deg: overlap {row['overlap_volume_mm3']:.6g}"
+            print(f"  WG {row['angle_deg']:7.2f} deg: overlap {row['overlap_volume_mm3']:.6g}"
                   f" mm^3, 2D area x width {row['area_times_width_mm3']:.6g} mm^3")
+        if assembly is not None:
+            print(f"wrote {', '.join(OUT_FILES)} into {args.out}/ (assembly at WG "
+                  f"{math.degrees(assembly.angle):.2f} deg, {assembly.overlaps} overlap "
+                  f"solid{'s' if assembly.overlaps != 1 else ''})")
     return 0
+
+
+def _write_outputs(design, report, parts, out: Path, theta: float | None):
+    """interference.csv and assembly.step into ``out``, all or nothing."""
+    from strainwave.profiles import DesignError
+
+    from ..interference_files import write_interference_assembly, write_interference_csv
+
+    created = [p for p in reversed(out.absolute().parents) if not p.exists()]
+    staging: Path | None = None
+    try:
+        for folder in created:
+            folder.mkdir()
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-{os.getpid()}-",
+                                        dir=out.absolute().parent))
+        write_interference_csv(report, staging / OUT_FILES[0])
+        assembly = write_interference_assembly(design, report, staging / OUT_FILES[1],
+                                               angle=theta, parts=parts)
+        # mkdtemp makes the folder private: give it and the files what a plain open() would.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(staging, 0o777 & ~umask)
+        for name in OUT_FILES:
+            os.chmod(staging / name, 0o666 & ~umask)
+        if out.exists():
+            for name in OUT_FILES:
+                os.replace(staging / name, out / name)
+        else:
+            os.rename(staging, out)
+        created = []
+    except OSError as err:
+        raise InputError(f"cannot write {str(err.filename or out)!r}: "
+                         f"{err.strerror or err}") from None
+    except DesignError as err:
+        raise InputError(f"design {design.name!r}: assembly.step cannot be made: {err}") from None
+    finally:
+        if staging is not None and staging.exists():
+            shutil.rmtree(staging, ignore_errors=True)
+        for folder in reversed(created):
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+    return dataclasses.replace(assembly, path=out / OUT_FILES[1])
 
 
 def check_to_dict(report) -> dict:
@@ -86,14 +198,33 @@ def check_to_dict(report) -> dict:
                   "cs_tooth": worst["cs_tooth"], "overlap_area_mm2": worst["overlap_area"],
                   "overlap_volume_mm3": worst["overlap_volume"],
                   "min_clearance_um": worst["min_clearance"] * 1e3},
-        "volume_check": [{"angle_deg": math.degrees(a), "overlap_volume_mm3": v,
-                          "area_times_width_mm3": w} for a, v, w in report.volume_check],
+        "volume_check": [_volume_row(row) for row in report.volume_check],
+        "mesh_check": {"triangles": dict(report.mesh.triangles),
+                       "stl_tolerance_um": report.mesh.tolerance * 1e3,
+                       "stl_angular_tolerance_deg": math.degrees(report.mesh.angular_tolerance),
+                       "band_mm": list(report.mesh.band), "seconds": report.mesh.seconds},
         "face_width_mm": report.face_width,
         "definitions": {
             "min_clearance_um": "smallest signed distance between the FS teeth (flanks, tip) "
                                 "and the CS outline at that angle; < 0 is the overlap depth",
             "interference": "true when some overlap is deeper than tolerance_um",
+            "worst_pair": "(FS tooth, CS tooth) where min_clearance_um is reached",
+            "volume_check": "overlap_volume_mm3: the FS band deformed at angle_deg against the "
+                            "CS, on the triangulations the STL files hold (mesh_check); "
+                            "area_times_width_mm3: the 2D overlap area times the band width; "
+                            "section_*: the extruded 10 um sections, intersected in 3D and 2D",
             "wg": "WG angle counter-clockwise from its position with tooth #1 on the major "
                   "axis; the FS turns by -angle/ratio (CS fixed)",
         },
     }
+
+
+def _volume_row(row) -> dict:
+    return {"angle_deg": math.degrees(row.angle), "overlap_volume_mm3": row.overlap_volume,
+            "area_times_width_mm3": row.area_times_width,
+            "relative_difference": row.relative_difference,
+            "section_volume_mm3": row.section_volume,
+            "section_area_times_width_mm3": row.section_area_times_width,
+            "pairs": [{"fs_tooth": i, "cs_tooth": k, "overlap_volume_mm3": v}
+                      for (i, k), v in sorted(row.pair_volume.items())],
+            "seconds": row.seconds}

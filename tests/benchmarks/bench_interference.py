@@ -1,5 +1,9 @@
 """Benchmark: the 2D interference sweep of the reference gear (720 WG angles, target < 10 s)
-and a 3D overlap at one angle (target < 0.5 s).
+and the 3D check at one angle on the part meshes (target < 0.5 s), with the mesh sizes.
+
+The 3D check per angle moves the FS band's vertices, builds its manifold and intersects it
+with the CS manifold (made once, in the set-up). Timed on the nominal CS and on CS teeth
+5 um too thick (real overlap: ~100 pieces to split per tooth pair); the median of 5 runs.
 
 Run: python tests/benchmarks/bench_interference.py
 """
@@ -7,17 +11,28 @@ Run: python tests/benchmarks/bench_interference.py
 from __future__ import annotations
 
 import math
+import statistics
 import time
 import warnings
 
 import numpy as np
 
-from strainwave.cad.interference import (cs_local_geometry, cs_ring_section, deformed_fs_section,
-                                         fs_tooth_outline, space_polyline, sweep_2d)
-from strainwave.cad.outline import circular_spline_outline
-from strainwave.cad.params import CircularSplineParams, FlexsplineParams
+from strainwave.cad.interference import (cs_local_geometry, fs_tooth_outline, space_polyline,
+                                         sweep_2d)
+from strainwave.cad.mesh_check import mesh_interference
+from strainwave.cad.params import CircularSplineParams, ExportParams, FlexsplineParams
+from strainwave.cad.solids import build_circular_spline, build_flexspline
 from strainwave.profiles import REFERENCE_GEAR as GEAR
 from strainwave.profiles.analysis import analyze
+
+
+def _median_seconds(call, runs: int = 5) -> tuple[float, object]:
+    times, result = [], None
+    for _ in range(runs):
+        start = time.perf_counter()
+        result = call()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), result
 
 
 def main() -> None:
@@ -26,32 +41,40 @@ def main() -> None:
     analysis = analyze(GEAR)
     fs_dims = FlexsplineParams().resolve(GEAR)
     cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
-    outline = circular_spline_outline(GEAR, analysis.flanks["exact"], cs_dims)
+    flexspline = build_flexspline(GEAR, fs_dims)
+    circular = {name: build_circular_spline(GEAR, analysis.flanks["exact"].offset(offset),
+                                            cs_dims)
+                for name, offset in (("nominal", 0.0), ("5 um thicker", -0.005))}
+    print(f"set-up (analysis, both parts, cup FS): {time.perf_counter() - start:.2f} s")
+
+    model = analysis.results["exact"].model
+    outline = circular["nominal"].outline
     space = space_polyline(outline.flank, outline.root_radius)
     cs = cs_local_geometry(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2)
     fs = fs_tooth_outline(GEAR)
-    print(f"set-up (analysis, outlines): {time.perf_counter() - start:.2f} s")
-    model = analysis.results["exact"].model
     angles = np.linspace(0.0, 2 * math.pi, 720, endpoint=False)
     start = time.perf_counter()
     sweep = sweep_2d(model, fs, cs, angles)
     elapsed = time.perf_counter() - start
     print(f"2D sweep, 720 angles: {elapsed:.2f} s (target < 10 s); "
           f"{int(sweep.teeth_checked.mean())} teeth checked per angle; smallest clearance "
-          f"{sweep.min_clearance.min() * 1e3:.3f} um, largest overlap area "
-          f"{sweep.overlap_area.max():.3g} mm^2")
-    # 3D meshes sampled every 10 um (chord sagitta on the 0.5 mm arcs: 0.025 um; the volume
-    # moves by 0.003 % against 5 um sampling).
-    ring = cs_ring_section(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2, step=0.01)
-    cs_solid = ring.extrude(cs_dims.face_width)
-    fs_coarse = fs_tooth_outline(GEAR, step=0.01)
-    quarter = 2 * math.pi / GEAR.flexspline_teeth / 4
-    start = time.perf_counter()
-    fs_ring = deformed_fs_section(model, fs_coarse, 0.3, fs_dims.bore_radius, fs_rotation=quarter)
-    volume = (fs_ring.extrude(fs_dims.face_width) ^ cs_solid).volume()
-    elapsed = time.perf_counter() - start
-    print(f"3D overlap at one angle (FS turned a quarter pitch, extruded CS ring): "
-          f"{elapsed:.2f} s (target < 0.5 s), volume {volume:.4f} mm^3")
+          f"{sweep.min_clearance.min() * 1e3:.3f} um")
+
+    export = ExportParams()
+    theta = float(angles[sweep.worst_index])
+    for name, part in circular.items():
+        start = time.perf_counter()
+        meshes = mesh_interference(GEAR, flexspline, part, export.stl_tolerance,
+                                   export.stl_angular_tolerance)
+        setup = time.perf_counter() - start
+        tri = meshes.triangles
+        print(f"part meshes, CS {name} ({export.stl_tolerance * 1e3:g} um, "
+              f"{math.degrees(export.stl_angular_tolerance):g} deg): CS {tri['circular_spline']}"
+              f" triangles, FS {tri['flexspline']} (band {tri['flexspline_band']}); "
+              f"triangulate + merge + trim {setup:.2f} s (once)")
+        seconds, overlap = _median_seconds(lambda: meshes.overlap(model, theta))
+        print(f"  3D check at WG {math.degrees(theta):.1f} deg: {seconds:.3f} s (target < 0.5 s), "
+              f"overlap {overlap.volume:.4g} mm^3 in {overlap.pieces} pieces")
 
 
 if __name__ == "__main__":

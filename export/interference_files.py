@@ -1,0 +1,112 @@
+"""The interference check's files: ``interference.csv`` and ``assembly.step``.
+
+* ``interference.csv``: one row per sampled WG angle, units in the column names.
+  ``fs_tooth``, ``cs_tooth`` are the pair that has the smallest clearance at that angle (the
+  deepest overlap when there is one), the pair ``min_clearance_um`` belongs to;
+  ``overlap_volume_mm3`` is the 3D overlap on the part meshes, empty where it was not
+  computed. Floats at ``repr`` precision (read back bit for bit), as the other CSV tables.
+* ``assembly.step``: the CS (``circular_spline``, grey), the FS deformed at the worst angle
+  or a chosen one (``flexspline_deformed``, blue) and every overlap region at that angle as
+  its own red solid (``overlap_1``, ...; none when nothing overlaps), for a visual check in
+  FreeCAD. The overlap solids are the 2D check's overlap regions (deeper than its 0.25 um
+  area depth, outlines sampled every 5 um) extruded over the axial band both parts share.
+
+Both write to the path given; the caller makes the set atomic (a temporary folder first).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["CSV_COLUMNS", "write_interference_csv", "AssemblyFile",
+           "write_interference_assembly", "CS_COLOUR", "FS_COLOUR", "OVERLAP_COLOUR"]
+
+CSV_COLUMNS = ("wg_angle_deg", "overlap_area_mm2", "overlap_volume_mm3", "min_clearance_um",
+               "fs_tooth", "cs_tooth")
+#: sRGB colours of the assembly's products.
+CS_COLOUR = (0.6, 0.6, 0.65)
+FS_COLOUR = (0.2, 0.5, 0.9)
+OVERLAP_COLOUR = (1.0, 0.0, 0.0)
+
+
+def write_interference_csv(report, path: str | Path) -> Path:
+    """Write the sweep of ``report`` (an :class:`~strainwave.cad.interference.
+    InterferenceReport`) as CSV: a header row, then one row per WG angle.
+
+    Examples
+    --------
+    >>> write_interference_csv(report, "interference.csv")        # doctest: +SKIP
+    """
+    sweep = report.sweep
+    volume = {row.index: row.overlap_volume for row in report.volume_check
+              if row.index is not None}
+    path = Path(path)
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(CSV_COLUMNS)
+        for a, angle in enumerate(sweep.angles):
+            fs_tooth, cs_tooth = sweep.clearance_pair[a]
+            writer.writerow([repr(math.degrees(float(angle))),
+                             repr(float(sweep.overlap_area[a])),
+                             repr(float(volume[a])) if a in volume else "",
+                             repr(float(sweep.min_clearance[a]) * 1e3),
+                             int(fs_tooth), int(cs_tooth)])
+    return path
+
+
+@dataclass(frozen=True)
+class AssemblyFile:
+    """What :func:`write_interference_assembly` wrote: the file, the WG angle (rad) and the
+    number of red overlap solids."""
+
+    path: Path
+    angle: float
+    overlaps: int
+
+
+def write_interference_assembly(design, report, path: str | Path, angle: float | None = None,
+                                parts=None) -> AssemblyFile:
+    """Write ``assembly.step`` for ``design`` (a :class:`~strainwave.export.design.Design`)
+    and its check ``report`` at WG ``angle`` (rad; default the report's worst angle).
+
+    ``parts``: the (flexspline, circular spline) :class:`~strainwave.cad.solids.PartSolid`
+    the check ran on; without them the circular spline is built again (about 1 s). The FS is
+    deformed by the model the check used (:func:`~strainwave.cad.assembly.
+    deformed_flexspline_solid`, its toothed ring).
+
+    Raises
+    ------
+    OSError
+        When OCCT cannot write the file.
+    DesignError
+        When a solid cannot be made.
+    """
+    from strainwave.cad.assembly import deformed_flexspline_solid, overlap_solids
+
+    from .cad_files import write_assembly_step
+
+    theta = report.worst["angle"] if angle is None else float(angle)
+    gear = design.gear
+    fs_dims = design.flexspline.resolve(gear)
+    if parts is not None:
+        circular_spline = parts[1].solid
+    else:
+        from strainwave.cad.outline import active_cs_flank
+        from strainwave.cad.solids import build_circular_spline
+
+        flank = active_cs_flank(gear, design.solver).flank.offset(
+            design.circular_spline.flank_offset)
+        cs_dims = design.circular_spline.resolve(gear, fs_dims)
+        circular_spline = build_circular_spline(gear, flank, cs_dims).solid
+    flexspline = deformed_flexspline_solid(report.model, theta, fs_dims.bore_radius,
+                                           fs_dims.face_width)
+    regions = report.overlap_regions(theta)
+    solids = overlap_solids([region.contours for region in regions], report.face_width)
+    products = [(circular_spline, "circular_spline", CS_COLOUR),
+                (flexspline, "flexspline_deformed", FS_COLOUR)]
+    products += [(solid, f"overlap_{i}", OVERLAP_COLOUR) for i, solid in enumerate(solids, 1)]
+    write_assembly_step(products, path, "assembly")
+    return AssemblyFile(path=Path(path), angle=theta, overlaps=len(solids))
