@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 from typing import Sequence
 
@@ -40,8 +41,16 @@ def _parser() -> tuple[argparse.ArgumentParser, dict]:
     return parser, commands
 
 
+def _terminate(signum, frame) -> None:
+    # SIGTERM (e.g. a CI timeout) cleans up like Ctrl-C: the commands' finally blocks remove
+    # their staging folders.
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``strainwave`` console script."""
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _terminate)
     parser, commands = _parser()
     args = parser.parse_args(argv)
     try:

@@ -124,6 +124,9 @@ SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
     },
 }
 _OPTIONAL = {"tooth.tangent_length", "tooth.concave_shift", "tooth.concave_offset"}
+#: Every dotted key a design file may hold, e.g. "tooth.convex_radius".
+SCHEMA_KEYS: tuple[str, ...] = tuple(f"{section}.{key}" for section, keys in SCHEMA.items()
+                                     for key in keys)
 
 
 def design_to_mapping(design: Design) -> dict[str, Any]:

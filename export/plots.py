@@ -4,6 +4,8 @@
   exact principle solid, approximate dashed.
 * ``ctp.png``: the CTP pieces in the CS frame with the fitted CS arcs and their tangent, next
   to the FS tooth at the major axis.
+* ``trajectory.png``, ``backlash.png``: the meshing analysis.
+* ``clearance.png``: the interference sweep, clearance and overlap area against the WG angle.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ if TYPE_CHECKING:
 
     from .design import Design
 
-__all__ = ["plot_ced", "plot_ctp", "write_solution_plots"]
+__all__ = ["plot_ced", "plot_ctp", "plot_trajectory", "plot_backlash", "plot_clearance",
+           "write_solution_plots", "write_analysis_plots"]
 
 _SEGMENT_COLOURS = {"convex": "tab:blue", "tangent": "tab:green", "concave": "tab:red"}
 _PRINCIPLE_STYLE = {"exact": "-", "approximate": "--"}
@@ -115,8 +118,10 @@ def plot_ctp(results: dict[str, ConjugateResult], flanks: dict[str, "CSFlank | N
                                 color=_SEGMENT_COLOURS[piece.segment],
                                 alpha=1.0 if principle == "exact" else 0.6)
     ax.set_aspect("equal")
-    ax.set_xlim(0.05, 0.55)
-    ax.set_ylim(24.93, 25.95)
+    # Framed on the CTP points of this gear (any module and tooth count), 8 % margin.
+    ctp = np.vstack([p.points for r in results.values() for d in r.domains for p in d.pieces
+                     if p.size])
+    _frame(ax, ctp, 0.08)
     ax.set_xlabel("x2, CS frame (mm)")
     ax.set_ylabel("y2, CS frame (mm)")
     ax.set_title("CS conjugate tooth profiles, right flank\n"
@@ -130,6 +135,49 @@ def plot_ctp(results: dict[str, ConjugateResult], flanks: dict[str, "CSFlank | N
     dev_ax.set_title("Deviation of each CTP piece from the fitted exact CS flank\n"
                      "(over the flank's radial span, tip to root)")
     dev_ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def _frame(ax, points: np.ndarray, margin: float) -> None:
+    """Axis limits around ``points`` (n, 2) with ``margin`` of their extent on every side."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    pad = margin * float(max(high - low))
+    ax.set_xlim(low[0] - pad, high[0] + pad)
+    ax.set_ylim(low[1] - pad, high[1] + pad)
+
+
+def plot_clearance(check, path: Path) -> Path:
+    """The interference sweep over one WG turn: the smallest clearance between the deformed FS
+    and the CS at every sampled angle (um, < 0 overlap depth) against the tolerance, and the
+    overlap area (mm^2). ``check`` is a :class:`strainwave.cad.interference.InterferenceReport`.
+    """
+    plt = _pyplot()
+    sweep = check.sweep
+    angles = np.degrees(np.asarray(sweep.angles, dtype=float))
+    clearance = np.asarray(sweep.min_clearance, dtype=float) * 1e3
+    area = np.asarray(sweep.overlap_area, dtype=float)
+    tolerance_um = check.tolerance * 1e3
+    fig, (ax, ax_area) = plt.subplots(2, 1, figsize=(11, 6.5), layout="constrained",
+                                      sharex=True, height_ratios=(2, 1))
+    ax.plot(angles, clearance, ".-", ms=2.5, lw=0.8, color="tab:blue",
+            label="smallest clearance, all tooth pairs")
+    ax.axhline(-tolerance_um, color="tab:red", lw=1.2, ls="--",
+               label=f"interference limit: overlap deeper than {tolerance_um:g} um")
+    ax.axhline(0.0, color="k", lw=0.6)
+    worst = sweep.worst_index
+    ax.plot(angles[worst], clearance[worst], "o", mfc="none", mec="tab:red", ms=9,
+            label=f"worst: {clearance[worst]:.3f} um at WG {angles[worst]:.2f} deg")
+    verdict = "INTERFERENCE" if check.interference else "no interference"
+    ax.set_ylabel("smallest clearance FS to CS (um)")
+    ax.set_title(f"Interference sweep, {check.principle} deformation, {len(angles)} WG angles: "
+                 f"{verdict}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    ax_area.plot(angles, area, "-", lw=1.0, color="tab:orange")
+    ax_area.set_ylabel("overlap area (mm^2)")
+    ax_area.set_xlabel("WG angle (deg)")
+    ax_area.grid(alpha=0.3)
+    ax_area.set_xlim(0.0, 360.0)
     return _save(fig, path)
 
 
@@ -193,8 +241,8 @@ def plot_trajectory(analysis, path: Path) -> Path:
             ax.plot(outline[:, 0], outline[:, 1], color=colour, lw=0.8)
         ax.plot(tr.tip_center[:, 0], tr.tip_center[:, 1], "r-", lw=1.5, label="tip centre path")
         ax.set_aspect("equal")
-        ax.set_xlim(-0.75, 0.75)
-        ax.set_ylim(24.95, 26.0)
+        # The tooth space and the tip path of this gear (any module and tooth count).
+        _frame(ax, np.vstack([cs, cs * [-1.0, 1.0], tr.tip_center]), 0.08)
         ax.set_xlabel("x2, CS frame (mm)")
         ax.set_ylabel("y2, CS frame (mm)")
         ax.set_title(f"{principle} principle: tooth #1, WG 0 to -90 deg\n"

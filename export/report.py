@@ -36,9 +36,9 @@ class Check:
         return self.value >= self.limit if self.at_least else self.value <= self.limit
 
     def as_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "value": self.value,
-                "tolerance": self.limit, "unit": self.unit,
-                "rule": ">=" if self.at_least else "<=", "passed": self.passed,
+        return {"name": self.name, "value": float(self.value),
+                "tolerance": float(self.limit), "unit": self.unit,
+                "rule": ">=" if self.at_least else "<=", "passed": bool(self.passed),
                 "detail": self.detail}
 
 
@@ -101,6 +101,7 @@ body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; 
 h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; }
 table { border-collapse: collapse; margin: .6em 0 1.2em; font-size: .92em; }
 th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: right; }
+td { white-space: nowrap; } td.text { white-space: normal; }
 th { background: #f3f3f3; } td.text, th.text { text-align: left; }
 .pass { color: #0a6b1f; font-weight: bold; } .fail { color: #b00020; font-weight: bold; }
 figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
@@ -123,8 +124,15 @@ def _cell(value: Any) -> str:
     return f'<td class="text">{html.escape(str(value))}</td>'
 
 
+def _is_text(value: Any) -> bool:
+    return value is not None and not isinstance(value, (int, float, np.integer, np.floating))
+
+
 def _table(header: list[str], rows: list[list[Any]]) -> str:
-    head = "".join(f'<th class="text">{html.escape(h)}</th>' if i == 0 else
+    # A header sits over its cells: left for columns of words, right for numbers.
+    text = [i == 0 or (rows and all(_is_text(r[i]) for r in rows if i < len(r)))
+            for i in range(len(header))]
+    head = "".join(f'<th class="text">{html.escape(h)}</th>' if text[i] else
                    f"<th>{html.escape(h)}</th>" for i, h in enumerate(header))
     body = "".join("<tr>" + "".join(_cell(v) for v in row) + "</tr>" for row in rows)
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
@@ -134,6 +142,85 @@ def _figure(path: Path, caption: str) -> str:
     data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
     return (f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def _summary_section(report: dict[str, Any]) -> list[str]:
+    """The gear in one table: what it is, and the answers a designer looks for first."""
+    design = report.get("design")
+    if not design:
+        return []
+    gear, wg = design["gear"], design["wave_generator"]
+    z1, z2 = gear["flexspline_teeth"], gear["circular_spline_teeth"]
+    rows = [["module", gear["module"], "mm"],
+            ["teeth FS / CS", f"{z1} / {z2}", ""],
+            ["reduction ratio (CS fixed, WG in, FS out)", f"-{z1}/{z2 - z1} = "
+             f"{-z1 / (z2 - z1):.6g}", ""],
+            ["wave generator", f"{wg['law']}, deformation coefficient "
+             f"{wg['deformation_coefficient']:g}", ""]]
+    meshing = report.get("meshing")
+    if meshing:
+        exact = [r["exact_on_exact_um"] for r in meshing["backlash"]
+                 if r["exact_on_exact_um"] is not None]
+        rows.append(["teeth in mesh at WG 0 (exact)", meshing["teeth_in_depth"], ""])
+        if exact:
+            rows.append(["smallest normal backlash (exact CS, exact kinematics)", min(exact),
+                         "um"])
+    data = report.get("interference")
+    if data:
+        rows.append(["interference over one WG turn",
+                     ("INTERFERENCE" if data["interference"] else "none")
+                     + f" (tolerance {data['tolerance_um']:g} um)", ""])
+        rows.append(["smallest clearance FS/CS over the turn", min(data["min_clearance_um"]),
+                     "um"])
+    return ["<h2>Summary</h2>", _table(["", "value", "unit"], rows)]
+
+
+def _interference_section(data: dict[str, Any] | None) -> list[str]:
+    """The interference verdict, the worst angle and the 3D volume cross-check."""
+    if not data:
+        return []
+    worst = data["worst"]
+    clearance = data["min_clearance_um"]
+    k = int(np.argmin(clearance))
+    verdict = "INTERFERENCE" if data["interference"] else "no interference"
+    out = ["<h2>Interference over one WG turn</h2>",
+           f'<p class="{"fail" if data["interference"] else "pass"}">{verdict}: tolerance '
+           f'{data["tolerance_um"]:g} um (overlap depth), {html.escape(data["principle"])} '
+           f'deformation, {len(data["angles_deg"])} WG angles, face width '
+           f'{data["face_width_mm"]:g} mm</p>']
+    out.append(_table(["figure", "value", "unit"], [
+        ["smallest clearance", clearance[k], "um"],
+        ["at WG angle", data["angles_deg"][k], "deg"],
+        ["between FS tooth / CS tooth", f"{data['worst_pair'][k][0]} / {data['worst_pair'][k][1]}",
+         ""],
+        ["largest overlap area", max(data["overlap_area_mm2"]), "mm^2"],
+        ["worst angle (largest overlap, else smallest clearance)", worst["angle_deg"], "deg"],
+        ["overlap volume at the worst angle", worst.get("overlap_volume_mm3"), "mm^3"],
+    ]))
+    rows = [[r["angle_deg"], r["overlap_volume_mm3"], r["area_times_width_mm3"]]
+            for r in data.get("volume_check", [])]
+    if rows:
+        out.append("<p>3D check: overlap volume of the part meshes against the 2D overlap "
+                   "area times the face width</p>")
+        out.append(_table(["WG angle (deg)", "3D overlap volume (mm^3)",
+                           "2D area x width (mm^3)"], rows))
+    return out
+
+
+def _parts_section(data: dict[str, Any] | None) -> list[str]:
+    """The two solids: radii, volumes, meshes."""
+    if not data:
+        return []
+    rows = []
+    for name, p in data.items():
+        stl = p.get("stl", {})
+        rows.append([name, p["teeth"], p["tip_radius_mm"], p["root_radius_mm"],
+                     p["face_width_mm"], p["volume_mm3"], p["expected_volume_mm3"],
+                     bool(p["valid_solid"]), stl.get("triangles"), stl.get("watertight")])
+    return ["<h2>Parts</h2>",
+            _table(["part", "teeth", "tip radius (mm)", "root radius (mm)", "face width (mm)",
+                    "B-rep volume (mm^3)", "closed-form volume (mm^3)", "valid solid",
+                    "STL triangles", "STL watertight"], rows)]
 
 
 def render_html(report: dict[str, Any], images: list[tuple[Path, str]],
@@ -146,6 +233,10 @@ def render_html(report: dict[str, Any], images: list[tuple[Path, str]],
     verdict = ("all checks pass" if not failed
                else f"{len(failed)} of {len(checks)} checks FAIL")
     parts.append(f'<p class="{"pass" if not failed else "fail"}">{verdict}</p>')
+    parts.extend(_summary_section(report))
+    if images:
+        parts.append("<h2>Figures</h2>")
+        parts.extend(_figure(path, caption) for path, caption in images)
     parts.append("<h2>Checks</h2>")
     parts.append(_table(["check", "value", "rule", "tolerance", "unit", "verdict", "detail"],
                         [[c["name"], c["value"], c["rule"], c["tolerance"], c["unit"],
@@ -191,9 +282,8 @@ def render_html(report: dict[str, Any], images: list[tuple[Path, str]],
                              "CS exact / approx. kin."],
                             [[r["tooth"], r["phi_deg"], *(r[k] for k in keys)]
                              for r in meshing["backlash"]]))
-    if images:
-        parts.append("<h2>Figures</h2>")
-        parts.extend(_figure(path, caption) for path, caption in images)
+    parts.extend(_interference_section(report.get("interference")))
+    parts.extend(_parts_section(report.get("parts")))
     if files:
         parts.append("<h2>Files</h2><ul>")
         parts.extend(f'<li><a href="{html.escape(link)}">{html.escape(link)}</a>: '

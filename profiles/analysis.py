@@ -273,12 +273,13 @@ class MeshingAnalysis:
 
 
 def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
-            band: tuple[float, float] | None = None) -> MeshingAnalysis:
+            band: tuple[float, float] | None = None, progress=None) -> MeshingAnalysis:
     """Run the whole meshing analysis of ``gear`` (see the module docstring).
 
     The CS flank of each principle is the paper's two-arc flank fitted to the *active* CTP
     points only (those on the swept boundary to 0.1 um), so that nothing the FS would cut away
-    is kept.
+    is kept. ``progress(done, total)``, when given, is called after each of its ten steps
+    (two solves, two fits, four backlash tables, two trajectories).
     """
     import time
 
@@ -290,21 +291,28 @@ def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
     started = time.perf_counter()
     solver = solver or SolverParams()
     principles = ("exact", "approximate")
-    results = {p: solve(gear, p, "kinematic", solver) for p in principles}
+    steps = iter(range(1, 11))
+
+    def step(value):
+        if progress is not None:
+            progress(next(steps), 10)
+        return value
+
+    results = {p: step(solve(gear, p, "kinematic", solver)) for p in principles}
     boundaries, classes, flanks, curves = {}, {}, {}, {}
     for p, result in results.items():
         fit = fit_active_flank(result)
         boundaries[p] = fit.boundary
         classes[p] = classify_pieces(result, fit.boundary)
         flanks[p] = fit.flank
-        curves[p] = FlankCurve(sample_cs_flank(fit.flank))
+        curves[p] = step(FlankCurve(sample_cs_flank(fit.flank)))
     exact = results["exact"]
     teeth = teeth_in_depth(exact.model, exact.profile, curves["exact"].tip_radius)
-    tables = {(cs, kin): backlash(results[kin].model, results[kin].profile, curves[cs], teeth,
-                                  band)
+    tables = {(cs, kin): step(backlash(results[kin].model, results[kin].profile, curves[cs],
+                                       teeth, band))
               for cs in principles for kin in principles}
     wg = -np.radians(np.arange(0.0, 90.0 + 1e-9, trajectory_step_deg))
-    trajectories = {p: trajectory(results[p].model, results[p].profile, wg, curves[p])
+    trajectories = {p: step(trajectory(results[p].model, results[p].profile, wg, curves[p]))
                     for p in principles}
     return MeshingAnalysis(results=results, boundaries=boundaries, classes=classes,
                            flanks=flanks, flank_curves=curves, teeth=teeth, backlash=tables,

@@ -7,7 +7,8 @@ import json
 import sys
 from pathlib import Path
 
-from .common import InputError, add_design_arguments, check_folder_option, read_design
+from .common import (InputError, add_design_arguments, check_folder_option, design_error,
+                     read_design)
 
 NAME = "analyze"
 HELP = "meshing analysis: trajectory, backlash of every tooth, undercut CTP pieces"
@@ -34,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         analysis = analyze(design.gear, design.solver)
     except DesignError as err:
-        raise InputError(f"design {design.name!r} cannot be analysed: {err}") from None
+        raise design_error(design, "analysed", err) from None
     if args.plots is not None:
         from ..plots import write_analysis_plots
 

@@ -1,37 +1,47 @@
-"""``strainwave build``: the flexspline and circular-spline solids as STEP and STL files.
+"""``strainwave build``: the whole pipeline for one design, into one output folder.
 
-Writes into DIR (default ``out/<design name>/``): ``flexspline.step``,
-``circular_spline.step`` (AP214, mm, one named solid each), ``flexspline.stl``,
-``circular_spline.stl`` (binary, the design's chordal and angular tolerances) and the
-solution plots ``ced.png`` and ``ctp.png``.
+Solves both principles (both meshing methods), runs the meshing analysis, builds the
+flexspline and circular-spline solids, checks them for interference over one WG turn, and
+writes into DIR (default ``out/<design name>/``) the STEP and STL files, ``assembly.step``,
+``interference.csv``, the CSV tables, the plots, ``report.json``, ``report.html`` and
+``build.log`` (see :data:`strainwave.export.pipeline.FILE_DESCRIPTIONS`).
 
-Atomic: everything is made in a temporary folder beside DIR and only then moved into place
-(a rename of the folder when DIR does not exist yet, a rename per file when it does), so a
-run that fails or is interrupted leaves no partial files behind. Bad input (design keys,
-part dimensions that do not fit, a flank that cannot be synthesised, an unusable DIR) exits
-with code 2 and one line on stderr; progress goes to stderr, the summary to stdout.
+Atomic: everything is made in a staging folder beside DIR (``.<DIR name>.partial-<pid>-*``)
+and only then moved into place (a rename of the folder when DIR does not exist yet, a rename
+per file when it does, with SIGINT and SIGTERM held back meanwhile), so a run that fails or
+is interrupted leaves the previous output untouched. Staging folders of runs that were killed
+(SIGKILL: nothing can clean up) are removed by the next run once their process is gone. Bad
+input (design keys, part dimensions that do not fit, a flank that cannot be synthesised, an
+unusable DIR) exits with code 2 and one line on stderr before any work starts; progress goes
+to stderr, the summary to stdout.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import re
 import shutil
+import signal
 import sys
 import tempfile
 import time
-from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
 
-from .common import InputError, add_design_arguments, check_folder_option, read_design
+import numpy as np
+
+from .common import (InputError, add_design_arguments, check_folder_option, design_error,
+                     read_design)
 
 NAME = "build"
-HELP = "build the flexspline and circular spline: STEP and STL files"
-DESCRIPTION = ("Build the undeformed flexspline and the circular spline of a design (the "
-               "paper's reference gear without a file) and write them as STEP and STL files.")
+HELP = "the whole pipeline: solve, analyse, solids, interference check, exports, report"
+DESCRIPTION = ("Solve and analyse a design (the paper's reference gear without a file), build "
+               "the flexspline and circular spline, check them for interference over one WG "
+               "turn, and write STEP, STL, CSV, PNG, report.json and report.html into one "
+               "folder.")
 
-#: Files the command writes, in the order it writes them.
+#: The part files, in the order the command writes them.
 PART_FILES = ("flexspline.step", "flexspline.stl", "circular_spline.step",
               "circular_spline.stl")
 
@@ -41,18 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="output folder (default: out/<design name>/)")
     parser.add_argument("--picture", type=Path, metavar="PNG",
-                        help="also render both parts (from the STL files) into this PNG")
-
-
-@contextmanager
-def _stage(text: str) -> Iterator[None]:
-    """Progress line on stderr: what runs now, then how long it took."""
-    print(f"strainwave build: {text} ...", end="", file=sys.stderr, flush=True)
-    started = time.perf_counter()
-    try:
-        yield
-    finally:
-        print(f" {time.perf_counter() - started:.1f} s", file=sys.stderr, flush=True)
+                        help="also copy the picture of both parts (parts.png) to this PNG")
 
 
 def _missing_parents(folder: Path) -> list[Path]:
@@ -77,9 +76,52 @@ def _check_target(path: Path, what: str) -> str | None:
     return None
 
 
-def run(args: argparse.Namespace) -> int:
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_staging(folder: Path, stem: str) -> list[Path]:
+    """Remove ``.<stem>.partial-<pid>-*`` entries in ``folder`` whose process is gone (left by
+    a run killed with SIGKILL); returns what was removed."""
+    pattern = re.compile(rf"^\.{re.escape(stem)}\.partial-(\d+)-")
+    removed = []
+    if not folder.is_dir():
+        return removed
+    for entry in folder.iterdir():
+        match = pattern.match(entry.name)
+        if match is None or _alive(int(match.group(1))):
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry, ignore_errors=True)
+        else:
+            entry.unlink(missing_ok=True)
+        removed.append(entry)
+    return removed
+
+
+def _validate(design) -> None:
+    """Everything that can refuse the design, before the CAD kernel loads (well under a
+    second), so that a design refused here gets one line only."""
     from strainwave.cad.outline import active_cs_flank, circular_spline_outline
+
+    flank = active_cs_flank(design.gear, design.solver).flank.offset(
+        design.circular_spline.flank_offset)
+    fs_dims = design.flexspline.resolve(design.gear)
+    cs_dims = design.circular_spline.resolve(design.gear, fs_dims)
+    circular_spline_outline(design.gear, flank, cs_dims)
+
+
+def run(args: argparse.Namespace) -> int:
     from strainwave.profiles import DesignError
+
+    from ..pipeline import build_design, write_build_log
+    from ..progress import Progress
 
     design = read_design(args)
     out = args.out if args.out is not None else Path("out") / design.name
@@ -94,68 +136,46 @@ def run(args: argparse.Namespace) -> int:
             problem = _check_target(args.picture, "--picture")
     if problem:
         raise InputError(problem)
-
-    started = time.perf_counter()
     try:
-        # Quiet (well under a second), so that a design refused here gets one line only.
-        flank = active_cs_flank(design.gear, design.solver).flank.offset(
-            design.circular_spline.flank_offset)
-        fs_dims = design.flexspline.resolve(design.gear)
-        cs_dims = design.circular_spline.resolve(design.gear, fs_dims)
-        # The CS root and tip radii against the flank: numpy only, before the kernel loads.
-        circular_spline_outline(design.gear, flank, cs_dims)
-        with _stage("loading the CAD kernel"):
-            from strainwave.cad.solids import build_circular_spline, build_flexspline
-
-            from ..cad_files import write_step, write_stl
-        with _stage(f"building the flexspline ({design.flexspline.shape}, "
-                    f"{design.gear.flexspline_teeth} teeth)"):
-            flexspline = build_flexspline(design.gear, fs_dims)
-        with _stage(f"building the circular spline ({design.gear.circular_spline_teeth} teeth)"):
-            circular_spline = build_circular_spline(design.gear, flank, cs_dims)
+        _validate(design)
     except DesignError as err:
-        raise InputError(f"design {design.name!r} cannot be built: {err}") from None
+        raise design_error(design, "built", err) from None
 
+    progress = Progress("strainwave build")
+    remove_stale_staging(out.absolute().parent, out.name)
     created = _missing_parents(out)
     if args.picture is not None:
         created += [p for p in _missing_parents(args.picture) if p not in created]
+        remove_stale_staging(args.picture.absolute().parent, args.picture.stem)
     staging: Path | None = None
     picture_tmp: Path | None = None
     committed = False
     try:
         for folder in created:
             folder.mkdir()
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-",
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-{os.getpid()}-",
                                         dir=out.absolute().parent))
-        tolerance = design.export.stl_tolerance
-        angular = design.export.stl_angular_tolerance
-        for part in (flexspline, circular_spline):
-            with _stage(f"writing {part.name}.step"):
-                write_step(part.solid, staging / f"{part.name}.step", part.name)
-            with _stage(f"writing {part.name}.stl ({tolerance * 1e3:g} um chordal)"):
-                write_stl(part.solid, staging / f"{part.name}.stl", tolerance, angular)
-        with _stage("plotting ced.png and ctp.png"):
-            from ..plots import write_solution_plots
-
-            write_solution_plots(design, staging)
+        try:
+            result = build_design(design, staging, progress)
+        except DesignError as err:
+            raise design_error(design, "built", err) from None
+        write_build_log(progress.stages, progress.elapsed, staging / "build.log")
         if args.picture is not None:
-            with _stage(f"rendering {args.picture}"):
-                from ..part_picture import render_parts
-
-                # A temporary file beside the picture, so that the final rename is atomic.
-                handle, name = tempfile.mkstemp(prefix=f".{args.picture.stem}.partial-",
-                                                suffix=".png", dir=args.picture.absolute().parent)
-                os.close(handle)
-                picture_tmp = Path(name)
-                render_parts(staging / "flexspline.stl", staging / "circular_spline.stl",
-                             picture_tmp, flexspline.face_width, circular_spline.face_width,
-                             design.name)
-        written = sorted(p.name for p in staging.iterdir())
+            handle, name = tempfile.mkstemp(
+                prefix=f".{args.picture.stem}.partial-{os.getpid()}-", suffix=".png",
+                dir=args.picture.absolute().parent)
+            os.close(handle)
+            picture_tmp = Path(name)
+            shutil.copyfile(staging / "parts.png", picture_tmp)
         _apply_umask(staging, picture_tmp)
-        _commit(staging, out)
-        committed = True
-        if picture_tmp is not None:
-            os.replace(picture_tmp, args.picture)
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            _commit(staging, out)
+            committed = True
+            if picture_tmp is not None:
+                os.replace(picture_tmp, args.picture)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
     except OSError as err:
         where = err.filename or out
         raise InputError(f"cannot write {str(where)!r}: {err.strerror or err}") from None
@@ -167,8 +187,7 @@ def run(args: argparse.Namespace) -> int:
         if not committed:
             _remove_empty(created)
 
-    print(_summary(design.name, out, written, flexspline, circular_spline,
-                   time.perf_counter() - started))
+    print(_summary(design.name, out, result, progress.elapsed))
     return 0
 
 
@@ -199,14 +218,31 @@ def _remove_empty(folders: list[Path]) -> None:
             break
 
 
-def _summary(name, out, written, flexspline, circular_spline, seconds) -> str:
-    fs, cs = flexspline.outline, circular_spline.outline
+def _summary(name: str, out: Path, result, seconds: float) -> str:
+    """The closing lines: what was written, every check's verdict, the time."""
+    fs, cs = (part.outline for part in result.parts)
+    check = result.interference
+    sweep = check.sweep
+    k = int(np.argmin(sweep.min_clearance))
+    fs_tooth, cs_tooth = sweep.clearance_pair[k]
+    verdict = "INTERFERENCE" if check.interference else "no interference"
+    failed = result.failed
     lines = [
         f"design: {name}",
-        f"wrote {', '.join(written)} into {out}/ ({seconds:.1f} s)",
+        f"wrote {len(result.files)} files into {out}/ in {seconds:.1f} s: "
+        + ", ".join(result.files),
         f"flexspline:      {fs.teeth} teeth, tip radius {fs.tip_radius:.6f} mm, root radius "
-        f"{fs.root_radius:.6f} mm, volume {flexspline.expected_volume:.3f} mm^3",
+        f"{fs.root_radius:.6f} mm, volume {result.report['parts']['flexspline']['volume_mm3']:.3f} mm^3",
         f"circular spline: {cs.teeth} teeth, tip radius {cs.tip_radius:.6f} mm, root radius "
-        f"{cs.root_radius:.6f} mm, volume {circular_spline.expected_volume:.3f} mm^3",
+        f"{cs.root_radius:.6f} mm, volume {result.report['parts']['circular_spline']['volume_mm3']:.3f} mm^3",
+        f"interference ({check.principle} deformation, {len(sweep.angles)} WG angles): "
+        f"{verdict}, tolerance {check.tolerance * 1e3:g} um; smallest clearance "
+        f"{sweep.min_clearance[k] * 1e3:.3f} um at WG {math.degrees(sweep.angles[k]):.2f} deg "
+        f"(FS tooth {fs_tooth}, CS tooth {cs_tooth})",
+        f"checks: {len(result.checks) - len(failed)} of {len(result.checks)} pass",
     ]
+    for c in result.checks:
+        rule = ">=" if c.at_least else "<="
+        lines.append(f"  {'pass' if c.passed else 'FAIL'}  {c.name}: {c.value:.6g} {rule} "
+                     f"{c.limit:g} {c.unit}")
     return "\n".join(lines)

@@ -18,7 +18,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .common import InputError, add_design_arguments, check_folder_option, read_design
+from .common import (InputError, add_design_arguments, check_folder_option, design_error,
+                     read_design)
 
 #: The files ``--out`` writes.
 OUT_FILES = ("interference.csv", "assembly.step")
@@ -103,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
                                     args.principle, progress=_progress, parts=parts,
                                     export_params=design.export)
     except DesignError as err:
-        raise InputError(f"design {design.name!r} cannot be checked: {err}") from None
+        raise design_error(design, "checked", err) from None
     data = check_to_dict(report)
     assembly = None
     if args.out is not None:

@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from ..design import Design
 
-__all__ = ["InputError", "fail", "add_design_arguments", "read_design", "check_folder_option"]
+__all__ = ["InputError", "fail", "add_design_arguments", "read_design", "check_folder_option",
+           "design_error"]
 
 
 class InputError(Exception):
@@ -48,3 +49,20 @@ def check_folder_option(option: str, folder: Path | None) -> None:
     """InputError when an output-folder option names something that is not a folder."""
     if folder is not None and folder.exists() and not folder.is_dir():
         raise InputError(f"{option} {str(folder)!r}: exists and is not a folder")
+
+
+def design_error(design: "Design", doing: str, err: Exception) -> InputError:
+    """The InputError for a design that passed the file checks but cannot be solved, fitted or
+    built. Messages from the solver speak of CTP pieces and roots, not of keys: name the keys
+    that decide conjugation, so the user knows what to change."""
+    from ..design import SCHEMA_KEYS
+
+    message = f"design {design.name!r} cannot be {doing}: {err}"
+    if not any(key in message for key in SCHEMA_KEYS):
+        gear, wg = design.gear, design.gear.wave_generator
+        message += (f" (conjugation is set by the [tooth] keys with gear.module = "
+                    f"{gear.module:g} mm, gear.flexspline_teeth = {gear.flexspline_teeth}, "
+                    f"gear.circular_spline_teeth = {gear.circular_spline_teeth}, "
+                    f"wave_generator.deformation_coefficient = {wg.deformation_coefficient:g},"
+                    f" wave_generator.law = {wg.law!r}; change these)")
+    return InputError(message)

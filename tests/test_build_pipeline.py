@@ -1,0 +1,157 @@
+"""`strainwave build` end to end: every output, the report, determinism, and interruption.
+
+One full build of the reference gear runs first (a subprocess, as a user runs it); a build
+interrupted by SIGINT and one killed by SIGKILL must leave it untouched; a second full build
+into the same folder must clean up after the killed one and write the same report.json.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from strainwave.export.pipeline import FILE_DESCRIPTIONS
+
+BUILD = [sys.executable, "-m", "strainwave.export.cli", "build"]
+
+
+def _snapshot(folder: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())}
+
+
+def _leftovers(parent: Path) -> list[str]:
+    return sorted(p.name for p in parent.iterdir() if ".partial-" in p.name)
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    root = tmp_path_factory.mktemp("build")
+    started = time.perf_counter()
+    done = subprocess.run([*BUILD, "--out", "out/reference"], cwd=root, capture_output=True,
+                          text=True, timeout=600)
+    seconds = time.perf_counter() - started
+    assert done.returncode == 0, done.stderr[-3000:]
+    return root, root / "out" / "reference", done, seconds
+
+
+def test_build_writes_every_output_and_passes_every_check(built):
+    root, out, done, seconds = built
+    names = {p.name for p in out.iterdir()}
+    assert names == set(FILE_DESCRIPTIONS), names ^ set(FILE_DESCRIPTIONS)
+    assert all((out / n).stat().st_size > 0 for n in names)
+    report = json.loads((out / "report.json").read_text())
+    assert [f["name"] for f in report["files"]] == list(FILE_DESCRIPTIONS)
+    failed = [c for c in report["checks"] if not c["passed"]]
+    assert failed == []
+    assert report["interference"]["interference"] is False
+    assert report["interference"]["tolerance_um"] == 0.5
+    assert len(report["interference"]["angles_deg"]) == 720
+    assert set(report["solve"]) == {"exact", "approximate"}
+    assert report["parts"]["flexspline"]["teeth"] == 160
+    assert report["parts"]["circular_spline"]["teeth"] == 162
+    assert "seconds" not in (out / "report.json").read_text()
+    assert seconds < 120, f"build took {seconds:.1f} s"       # 60 s target: see the benchmark
+    # The summary names every check with its verdict, and the time.
+    assert "no interference" in done.stdout and f"{len(report['checks'])} of" in done.stdout
+    assert done.stdout.count("  pass  ") == len(report["checks"])
+    # Progress: stage lines with the elapsed time and bars on the analysis and the sweep.
+    assert "[############################] 720/720" in done.stderr
+    assert "[############################] 10/10" in done.stderr
+    assert _leftovers(out.parent) == []
+
+
+def test_report_html_embeds_the_figures_and_links_the_files(built):
+    _, out, _, _ = built
+    page = (out / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == 6
+    for name in FILE_DESCRIPTIONS:
+        if name != "report.html":
+            assert f'href="{name}"' in page, name
+    for heading in ("Checks", "Design", "Interference over one WG turn", "Parts",
+                    "Fitted CS flank", "Backlash of every tooth"):
+        assert heading in page
+
+
+def test_csv_tables_have_units_in_their_headers(built):
+    _, out, _, _ = built
+    ctp = (out / "ctp_exact.csv").read_text().splitlines()
+    assert ctp[0] == "domain,fs_segment,s_mm,phi1_deg,wg_deg,x2_mm,y2_mm,residual_mm_per_rad"
+    assert len(ctp) == 1 + 2 * 1200             # two conjugate points per sampled s
+    backlash = (out / "backlash.csv").read_text().splitlines()
+    report = json.loads((out / "report.json").read_text())
+    assert len(backlash) == 1 + report["meshing"]["teeth_in_depth"]
+    assert (out / "interference.csv").read_text().count("\n") == 721
+
+
+def _start(root: Path) -> subprocess.Popen:
+    return subprocess.Popen([*BUILD, "--out", "out/reference"], cwd=root,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for(process: subprocess.Popen, text: str, timeout: float = 120) -> str:
+    """Read the build's stderr until ``text`` shows (the run is then mid-way)."""
+    seen = ""
+    deadline = time.monotonic() + timeout
+    while text not in seen:
+        assert time.monotonic() < deadline, seen[-2000:]
+        char = process.stderr.read(1)
+        assert char, f"build ended early: {seen[-2000:]}"
+        seen += char
+    return seen
+
+
+def test_interrupted_and_killed_builds_leave_the_previous_output(built):
+    root, out, _, _ = built
+    before = _snapshot(out)
+    # SIGINT while the solids are written: exit 130, staging removed by the run itself.
+    process = _start(root)
+    _wait_for(process, "writing circular_spline.step")
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err[-2000:]
+    assert "interrupted" in err and "Traceback" not in err
+    assert _snapshot(out) == before
+    assert _leftovers(out.parent) == []
+    # SIGKILL during the sweep: nothing can clean up, the staging folder stays for now...
+    process = _start(root)
+    _wait_for(process, "interference check")
+    process.kill()
+    process.communicate(timeout=60)
+    assert _snapshot(out) == before
+    stale = _leftovers(out.parent)
+    assert len(stale) == 1 and stale[0].startswith(f".reference.partial-{process.pid}-")
+    # ...and the next run removes it, and writes the same figures (determinism).
+    done = subprocess.run([*BUILD, "--out", "out/reference"], cwd=root, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert _leftovers(out.parent) == []
+    after = _snapshot(out)
+    assert set(after) == set(before)
+    assert after["report.json"] == before["report.json"]
+    for name in ("interference.csv", "ctp_exact.csv", "ctp_approximate.csv", "backlash.csv",
+                 "trajectory.csv", "flexspline.stl", "circular_spline.stl"):
+        assert after[name] == before[name], name
+
+
+def test_stale_staging_of_a_live_process_is_kept(tmp_path):
+    from strainwave.export.commands.build import remove_stale_staging
+
+    mine = tmp_path / f".reference.partial-{os.getpid()}-abc"
+    mine.mkdir()
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True).stdout.strip()
+    gone = tmp_path / f".reference.partial-{dead}-xyz"
+    gone.mkdir()
+    (gone / "flexspline.step").write_text("half")
+    other = tmp_path / ".other.partial-1-x"
+    other.mkdir()
+    assert remove_stale_staging(tmp_path, "reference") == [gone]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([mine.name, other.name])
