@@ -581,7 +581,7 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     """
     from strainwave.profiles import deformation_model
 
-    from .mesh_check import mesh_interference
+    from .mesh_check import manifold_volume, mesh_interference
     from .params import ExportParams
 
     principle = principle or check_params.principle
@@ -625,7 +625,7 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
         volumes.append(VolumeCheck(
             angle=theta, index=i, overlap_volume=overlap.volume,
             area_times_width=float(sweep.overlap_area[i] * width),
-            section_volume=float((section.extrude(width) ^ ring).volume()),
+            section_volume=manifold_volume(section.extrude(width) ^ ring),
             section_area_times_width=float((section ^ ring_section).area() * width),
             pair_volume=overlap.pair_volume, seconds=seconds))
     summary = MeshSummary(triangles=dict(meshes.triangles), tolerance=meshes.tolerance,

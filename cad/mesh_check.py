@@ -51,7 +51,8 @@ from strainwave.profiles.swept import polar_angle
 from .interference import place_fs_teeth
 from .solids import PartSolid
 
-__all__ = ["PartMesh", "triangulate", "MeshOverlap", "MeshInterference", "mesh_interference"]
+__all__ = ["PartMesh", "triangulate", "MeshOverlap", "MeshInterference", "mesh_interference",
+           "manifold_volume"]
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,16 @@ class PartMesh:
 
     def manifold(self) -> manifold3d.Manifold:
         return _manifold(self.vertices, self.triangles, "mesh")
+
+
+def manifold_volume(solid: manifold3d.Manifold) -> float:
+    """Enclosed volume (mm^3), the same bit for bit on every run: manifold3d sums its volume
+    in parallel, in an order that changes from run to run (the last digits differ); an exactly
+    rounded sum (math.fsum) of the tetrahedra does not depend on the order."""
+    mesh = solid.to_mesh64()
+    vertices = np.asarray(mesh.vert_properties)[:, :3]
+    a, b, c = (vertices[np.asarray(mesh.tri_verts)[:, k]] for k in range(3))
+    return math.fsum(np.einsum("ij,ij->i", a, np.cross(b, c)).tolist()) / 6.0
 
 
 def _manifold(vertices: np.ndarray, triangles: np.ndarray, what: str) -> manifold3d.Manifold:
@@ -114,8 +125,27 @@ def triangulate(solid, tolerance: float, angular_tolerance: float) -> PartMesh:
         faces.append(tri[:, ::-1] if face.Orientation() == TopAbs_REVERSED else tri)
         offset += n
         explorer.Next()
-    vertices, index = np.unique(np.vstack(points), axis=0, return_inverse=True)
-    return PartMesh(vertices=vertices, triangles=index.reshape(-1)[np.vstack(faces)])
+    # OCCT's node positions vary by an ulp from process to process (and manifold3d's results
+    # with them, in the last digits): snapped to a 1e-9 mm grid, the mesh is the same on
+    # every run. np.unique then merges the nodes that faces share.
+    snapped = np.round(np.vstack(points) / _GRID) * _GRID
+    vertices, index = np.unique(snapped, axis=0, return_inverse=True)
+    return PartMesh(vertices=vertices,
+                    triangles=_canonical(index.reshape(-1)[np.vstack(faces)]))
+
+
+#: Grid (mm) the mesh vertices are snapped to; far below any tolerance of the check.
+_GRID = 1e-9
+
+
+def _canonical(triangles: np.ndarray) -> np.ndarray:
+    """The triangles in one order whatever order OCCT produced them in (it walks maps keyed
+    by memory addresses, so the order changes from process to process, and manifold3d's
+    booleans then differ in the last digits): each triangle starts at its smallest vertex
+    index (a rotation: the winding is kept), and the rows are sorted."""
+    shift = np.argmin(triangles, axis=1)
+    rolled = triangles[np.arange(len(triangles))[:, None], (shift[:, None] + np.arange(3)) % 3]
+    return rolled[np.lexsort(rolled.T[::-1])]
 
 
 @dataclass(frozen=True)
@@ -195,7 +225,7 @@ class MeshInterference:
         """Intersect the FS band deformed at ``theta`` with the CS (manifold3d)."""
         fs, polar = self.deformed_fs(model, theta, fs_rotation)
         common = fs ^ self.cs
-        volume = float(common.volume())
+        volume = manifold_volume(common)
         pairs: dict[tuple[int, int], float] = {}
         pieces = common.decompose() if volume > 0 else []
         z2 = self.gear.circular_spline_teeth
@@ -205,7 +235,7 @@ class MeshInterference:
             gap = np.abs(np.remainder(polar - angle + math.pi, 2 * math.pi) - math.pi)
             cs_tooth = math.ceil(angle / (2 * math.pi / z2)) % z2
             key = (int(np.argmin(gap)), int(cs_tooth))
-            pairs[key] = pairs.get(key, 0.0) + float(piece.volume())
+            pairs[key] = pairs.get(key, 0.0) + manifold_volume(piece)
         return MeshOverlap(theta=float(theta), volume=volume, pair_volume=pairs,
                            pieces=len(pieces))
 

@@ -215,18 +215,22 @@ def test_the_cs_mesh_is_the_stl_triangulation(parts, tmp_path):
     stl = np.frombuffer(path.read_bytes()[84:], dtype=record)["v"]
     ours = mesh.vertices[mesh.triangles]                     # (m, 3, 3) float64
     assert stl.shape == ours.shape
-    np.testing.assert_array_equal(_canonical(stl), _canonical(ours.astype(np.float32)))
+    # The same triangles, vertex for vertex up to one float32 step (our vertices are snapped
+    # to a 1e-9 mm grid first): every STL corner names its nearest mesh vertex, and the
+    # triangles so named are exactly the mesh's triangles.
+    from scipy.spatial import cKDTree
+
+    distance, nearest = cKDTree(mesh.vertices).query(stl.reshape(-1, 3).astype(np.float64))
+    assert distance.max() < 4e-6
+    named = nearest.reshape(-1, 3)
+    assert np.all((named[:, 0] != named[:, 1]) & (named[:, 1] != named[:, 2])
+                  & (named[:, 0] != named[:, 2]))           # no triangle collapses
+    key = lambda t: np.unique(np.sort(t, axis=1), axis=0)   # noqa: E731
+    np.testing.assert_array_equal(key(named), key(mesh.triangles))
     # Both wound outwards: the same signed volume.
     assert _signed_volume(stl) == pytest.approx(_signed_volume(ours), rel=1e-6)
     assert np.max(np.abs(ours.astype(np.float32) - ours)) < 2e-6      # mm: float32 at 33 mm
     assert mesh.manifold().volume() == pytest.approx(solid.volume, rel=1e-4)
-
-
-def _canonical(triangles: np.ndarray) -> np.ndarray:
-    """Triangles (m, 3, 3) as sorted rows of their sorted vertices (order-free comparison)."""
-    order = np.lexsort((triangles[..., 2], triangles[..., 1], triangles[..., 0]), axis=-1)
-    rows = np.take_along_axis(triangles, order[..., None], axis=1).reshape(len(triangles), 9)
-    return rows[np.lexsort(rows.T[::-1])]
 
 
 def _signed_volume(triangles: np.ndarray) -> float:
