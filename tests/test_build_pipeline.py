@@ -92,9 +92,16 @@ def test_csv_tables_have_units_in_their_headers(built):
     assert (out / "interference.csv").read_text().count("\n") == 721
 
 
+def _default_sigint() -> None:
+    # A test run started in the background (``cmd &``) ignores SIGINT, and a child inherits
+    # that: give the build the default handler, as a terminal would.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(root: Path) -> subprocess.Popen:
     return subprocess.Popen([*BUILD, "--out", "out/reference"], cwd=root,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
 
 
 def _wait_for(process: subprocess.Popen, text: str, timeout: float = 120) -> str:
@@ -158,3 +165,27 @@ def test_stale_staging_of_a_live_process_is_kept(tmp_path):
     other.mkdir()
     assert remove_stale_staging(tmp_path, "reference") == [gone]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([mine.name, other.name])
+
+
+def test_the_built_report_renders_in_chromium(built):
+    """The report.html of the real build in headless Chromium: it loads, its six plots decode
+    at their own pixel size, every link names a file of the folder, no console error."""
+    from chromium import Chromium, find_chromium, png_size
+
+    if find_chromium() is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("chromium is missing in CI: .ci/run must install it")
+        pytest.skip("chromium not found on PATH (Debian: apt-get install chromium)")
+    _, out, _, _ = built
+    with Chromium(width=1280, height=900, timeout=30, total_timeout=90) as browser:
+        page = browser.load(out / "report.html")
+    assert page.problems() == []
+    assert page.title == "strainwave: reference"
+    sizes = [png_size((out / name).read_bytes()) for name in
+             ("ced.png", "ctp.png", "trajectory.png", "backlash.png", "clearance.png",
+              "parts.png")]
+    assert [(i["natural_width"], i["natural_height"]) for i in page.images] == sizes
+    assert {link["href"].rsplit("/", 1)[1] for link in page.links} \
+        == set(FILE_DESCRIPTIONS) - {"report.html"}
+    assert "all checks pass" in page.text and "none (tolerance 0.5 um)" in page.text
+    assert page.scroll_width <= page.viewport_width
