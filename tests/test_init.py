@@ -63,7 +63,21 @@ def test_init_is_a_command():
 
 
 def test_template_loads_as_exactly_the_preset(template):
-    assert load_design(template) == PRESET == load_design(preset="reference")
+    """The preset, named after the file (so that it builds into out/gear/)."""
+    assert load_design(template) == dataclasses.replace(PRESET, name="gear")
+    assert dataclasses.replace(load_design(template), name="reference") \
+        == load_design(preset="reference")
+
+
+def test_set_values_go_into_the_template(tmp_path, capsys):
+    code, _, err = _run(capsys, str(tmp_path / "g.toml"), "--set", "gear.module=0.32",
+                        "--set", "wave_generator.law=cosine", "--set", "name=mine")
+    assert (code, err) == (0, "")
+    design = load_design(tmp_path / "g.toml")
+    assert design.gear.module == 0.32 and design.gear.wave_generator.law == "cosine"
+    assert design.name == "mine"
+    code, _, err = _run(capsys, str(tmp_path / "h.toml"), "--set", "gear.colour=red")
+    assert code == 2 and "gear.colour" in err and not (tmp_path / "h.toml").exists()
 
 
 def test_every_section_and_key_appears_once_in_schema_order(template, lines_by_key):
@@ -71,7 +85,7 @@ def test_every_section_and_key_appears_once_in_schema_order(template, lines_by_k
     headers = re.findall(r"^\[(\w+)\]$", text, flags=re.M)
     assert headers == list(SCHEMA)
     assert list(lines_by_key) == [(s, k) for s in SCHEMA for k in SCHEMA[s]]
-    assert re.search(r'^name = "reference"$', text, flags=re.M)
+    assert re.search(r'^name = "gear"$', text, flags=re.M)
 
 
 @pytest.mark.parametrize(("section", "key"), [(s, k) for s in SCHEMA for k in SCHEMA[s]],
@@ -260,7 +274,7 @@ def test_force_replaces_atomically_with_a_temporary_file_beside_it(tmp_path, mon
     assert (code, err) == (0, "") and str(target) in out
     (src, dst), = renames
     assert dst == target and src.parent == tmp_path and src.name.startswith(".g.toml.partial-")
-    assert load_design(target) == PRESET
+    assert load_design(target) == dataclasses.replace(PRESET, name="g")
     assert os.listdir(tmp_path) == ["g.toml"]
     umask = os.umask(0)
     os.umask(umask)

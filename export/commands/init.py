@@ -3,7 +3,8 @@
 The file holds every section and key of a design file with the preset's value, its unit and
 what is allowed (:mod:`strainwave.export.design_template`). It is written atomically (a
 temporary file in the same folder, then ``os.replace``) and only after it has been read back
-as exactly the preset, so a failed run leaves nothing, and an existing file is replaced only
+as exactly the design asked for (the preset with the ``--set`` values, named after the file),
+so a failed run leaves nothing, and an existing file is replaced only
 with ``--force``.
 """
 
@@ -14,7 +15,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from .common import InputError
+from .common import InputError, design_error
 
 NAME = "init"
 HELP = "write a commented design file to start a design from"
@@ -28,6 +29,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--preset", default="reference",
                         help="the built-in design to start from (default: reference; see "
                              "'strainwave presets')")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE", help="start from the preset with this value "
+                        "changed, e.g. --set gear.module=0.5 (repeatable)")
     parser.add_argument("--force", action="store_true", help="replace an existing file")
 
 
@@ -87,12 +91,16 @@ def run(args: argparse.Namespace) -> int:
     if problem:
         raise InputError(problem)
     try:
-        design = load_design(preset=args.preset)
+        # The design is named after its file (out/<name>/ is where it builds), unless the
+        # user names it with --set name=...
+        design = load_design(overrides=[f"name={args.path.stem}", *args.overrides],
+                             preset=args.preset)
         text = render_template(design, args.preset, resolved_defaults(design))
     except DesignFileError as err:
         raise InputError(str(err)) from None
     except DesignError as err:
-        raise InputError(f"preset {args.preset!r} cannot be written: {err}") from None
+        # Only the flank solve (for the commented-out CS tip radius) raises this.
+        raise design_error(design, "written", err) from None
     try:
         _write_atomically(args.path, text, design)
     except OSError as err:
