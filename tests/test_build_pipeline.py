@@ -152,7 +152,7 @@ def test_interrupted_and_killed_builds_leave_the_previous_output(built):
 
 
 def test_stale_staging_of_a_live_process_is_kept(tmp_path):
-    from strainwave.export.commands.build import remove_stale_staging
+    from strainwave.export.staging import remove_stale_staging
 
     mine = tmp_path / f".reference.partial-{os.getpid()}-abc"
     mine.mkdir()

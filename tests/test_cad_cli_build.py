@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from strainwave.export.cli import main
-from strainwave.export.commands import build as build_command
+from strainwave.export import staging as staging_module
 
 
 def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -76,7 +76,7 @@ def test_commit_into_an_existing_folder_replaces_only_its_own_files(tmp_path):
     (out / "flexspline.step").write_text("old")
     (out / "report.json").write_text("from another command")
     (staging / "flexspline.step").write_text("new")
-    build_command._commit(staging, out)
+    staging_module.commit(staging, out)
     assert (out / "flexspline.step").read_text() == "new"
     assert (out / "report.json").read_text() == "from another command"
     assert not any(staging.iterdir())
@@ -86,5 +86,5 @@ def test_commit_renames_a_new_folder_into_place(tmp_path):
     staging = tmp_path / ".out.partial-x"
     staging.mkdir()
     (staging / "flexspline.stl").write_text("mesh")
-    build_command._commit(staging, tmp_path / "out")
+    staging_module.commit(staging, tmp_path / "out")
     assert tree(tmp_path) == ["out", "out/flexspline.stl"]

@@ -7,8 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from .common import (InputError, add_design_arguments, check_folder_option, design_error,
-                     read_design)
+from .common import add_design_arguments, check_folder_option, design_error, read_design
 
 NAME = "analyze"
 HELP = "meshing analysis: trajectory, backlash of every tooth, undercut CTP pieces"

@@ -21,16 +21,14 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import re
 import shutil
-import signal
-import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
+from ..staging import (apply_umask, missing_parents, remove_stale_staging, staged_folder,
+                       staging_prefix, target_problem)
 from .common import (InputError, add_design_arguments, check_folder_option, design_error,
                      read_design)
 
@@ -54,57 +52,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also copy the picture of both parts (parts.png) to this PNG")
 
 
-def _missing_parents(folder: Path) -> list[Path]:
-    """Ancestors of ``folder`` that do not exist yet, outermost first."""
-    missing = []
-    for parent in folder.absolute().parents:
-        if parent.exists():
-            break
-        missing.append(parent)
-    return missing[::-1]
-
-
-def _check_target(path: Path, what: str) -> str | None:
-    """Why ``path`` cannot be used (None when it can)."""
-    for ancestor in path.absolute().parents:
-        if ancestor.exists():
-            if not ancestor.is_dir():
-                return f"{what} {str(path)!r}: {str(ancestor)!r} is not a folder"
-            if not os.access(ancestor, os.W_OK | os.X_OK):
-                return f"{what} {str(path)!r}: {str(ancestor)!r} is not writable"
-            return None
-    return None
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-def remove_stale_staging(folder: Path, stem: str) -> list[Path]:
-    """Remove ``.<stem>.partial-<pid>-*`` entries in ``folder`` whose process is gone (left by
-    a run killed with SIGKILL); returns what was removed."""
-    pattern = re.compile(rf"^\.{re.escape(stem)}\.partial-(\d+)-")
-    removed = []
-    if not folder.is_dir():
-        return removed
-    for entry in folder.iterdir():
-        match = pattern.match(entry.name)
-        if match is None or _alive(int(match.group(1))):
-            continue
-        if entry.is_dir() and not entry.is_symlink():
-            shutil.rmtree(entry, ignore_errors=True)
-        else:
-            entry.unlink(missing_ok=True)
-        removed.append(entry)
-    return removed
-
-
 def _validate(design) -> None:
     """Everything that can refuse the design, before the CAD kernel loads (well under a
     second), so that a design refused here gets one line only."""
@@ -126,14 +73,14 @@ def run(args: argparse.Namespace) -> int:
     design = read_design(args)
     out = args.out if args.out is not None else Path("out") / design.name
     check_folder_option("--out", out)
-    problem = _check_target(out, "--out")
+    problem = target_problem(out, "--out")
     if problem is None and args.picture is not None:
         if args.picture.suffix.lower() != ".png":
             problem = f"--picture {str(args.picture)!r}: must be a .png file"
         elif args.picture.is_dir():
             problem = f"--picture {str(args.picture)!r}: is a folder"
         else:
-            problem = _check_target(args.picture, "--picture")
+            problem = target_problem(args.picture, "--picture")
     if problem:
         raise InputError(problem)
     try:
@@ -142,80 +89,38 @@ def run(args: argparse.Namespace) -> int:
         raise design_error(design, "built", err) from None
 
     progress = Progress("strainwave build")
-    remove_stale_staging(out.absolute().parent, out.name)
-    created = _missing_parents(out)
+    extra: list[Path] = []
     if args.picture is not None:
-        created += [p for p in _missing_parents(args.picture) if p not in created]
+        extra = missing_parents(args.picture)
         remove_stale_staging(args.picture.absolute().parent, args.picture.stem)
-    staging: Path | None = None
     picture_tmp: Path | None = None
-    committed = False
     try:
-        for folder in created:
-            folder.mkdir()
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-{os.getpid()}-",
-                                        dir=out.absolute().parent))
-        try:
-            result = build_design(design, staging, progress)
-        except DesignError as err:
-            raise design_error(design, "built", err) from None
-        write_build_log(progress.stages, progress.elapsed, staging / "build.log")
-        if args.picture is not None:
-            handle, name = tempfile.mkstemp(
-                prefix=f".{args.picture.stem}.partial-{os.getpid()}-", suffix=".png",
-                dir=args.picture.absolute().parent)
-            os.close(handle)
-            picture_tmp = Path(name)
-            shutil.copyfile(staging / "parts.png", picture_tmp)
-        _apply_umask(staging, picture_tmp)
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-        try:
-            _commit(staging, out)
-            committed = True
-            if picture_tmp is not None:
-                os.replace(picture_tmp, args.picture)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        with staged_folder(out, extra) as staging:
+            try:
+                result = build_design(design, staging, progress)
+            except DesignError as err:
+                raise design_error(design, "built", err) from None
+            write_build_log(progress.stages, progress.elapsed, staging / "build.log")
+            if args.picture is not None:
+                # Beside the picture, so that its final rename is atomic too.
+                handle, name = tempfile.mkstemp(prefix=staging_prefix(args.picture.stem),
+                                                suffix=".png",
+                                                dir=args.picture.absolute().parent)
+                os.close(handle)
+                picture_tmp = Path(name)
+                shutil.copyfile(staging / "parts.png", picture_tmp)
+                apply_umask([picture_tmp])
+        if picture_tmp is not None:
+            os.replace(picture_tmp, args.picture)
     except OSError as err:
         where = err.filename or out
         raise InputError(f"cannot write {str(where)!r}: {err.strerror or err}") from None
     finally:
-        if staging is not None and staging.exists():
-            shutil.rmtree(staging, ignore_errors=True)
         if picture_tmp is not None and picture_tmp.exists():
             picture_tmp.unlink()
-        if not committed:
-            _remove_empty(created)
 
     print(_summary(design.name, out, result, progress.elapsed))
     return 0
-
-
-def _apply_umask(staging: Path, picture: Path | None) -> None:
-    """Give the new folder and files the permissions a plain open() would (mkdtemp and
-    mkstemp create them private to the user)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(staging, 0o777 & ~umask)
-    for item in [*staging.iterdir(), *([picture] if picture is not None else [])]:
-        os.chmod(item, 0o666 & ~umask)
-
-
-def _commit(staging: Path, out: Path) -> None:
-    """Move the finished files from ``staging`` into ``out`` (atomic renames)."""
-    if not out.exists():
-        os.rename(staging, out)
-        return
-    for item in staging.iterdir():
-        os.replace(item, out / item.name)
-
-
-def _remove_empty(folders: list[Path]) -> None:
-    for folder in reversed(folders):
-        try:
-            folder.rmdir()
-        except OSError:
-            break
 
 
 def _summary(name: str, out: Path, result, seconds: float) -> str:

@@ -12,12 +12,10 @@ import argparse
 import dataclasses
 import json
 import math
-import os
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 
+from ..staging import staged_folder, target_problem
 from .common import (InputError, add_design_arguments, check_folder_option, design_error,
                      read_design)
 
@@ -56,17 +54,9 @@ def _progress(done: int, total: int) -> None:
 
 
 def _output_problem(out: Path) -> str | None:
-    """Why ``--out`` cannot be written (None when it can): its nearest existing ancestor
-    must be a writable folder."""
+    """Why ``--out`` cannot be written (None when it can)."""
     check_folder_option("--out", out)
-    for ancestor in out.absolute().parents:
-        if ancestor.exists():
-            if not ancestor.is_dir():
-                return f"--out {str(out)!r}: {str(ancestor)!r} is not a folder"
-            if not os.access(ancestor, os.W_OK | os.X_OK):
-                return f"--out {str(out)!r}: {str(ancestor)!r} is not writable"
-            return None
-    return None
+    return target_problem(out, "--out")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -145,41 +135,16 @@ def _write_outputs(design, report, parts, out: Path, theta: float | None):
 
     from ..interference_files import write_interference_assembly, write_interference_csv
 
-    created = [p for p in reversed(out.absolute().parents) if not p.exists()]
-    staging: Path | None = None
     try:
-        for folder in created:
-            folder.mkdir()
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-{os.getpid()}-",
-                                        dir=out.absolute().parent))
-        write_interference_csv(report, staging / OUT_FILES[0])
-        assembly = write_interference_assembly(design, report, staging / OUT_FILES[1],
-                                               angle=theta, parts=parts)
-        # mkdtemp makes the folder private: give it and the files what a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(staging, 0o777 & ~umask)
-        for name in OUT_FILES:
-            os.chmod(staging / name, 0o666 & ~umask)
-        if out.exists():
-            for name in OUT_FILES:
-                os.replace(staging / name, out / name)
-        else:
-            os.rename(staging, out)
-        created = []
+        with staged_folder(out) as staging:
+            write_interference_csv(report, staging / OUT_FILES[0])
+            assembly = write_interference_assembly(design, report, staging / OUT_FILES[1],
+                                                   angle=theta, parts=parts)
     except OSError as err:
         raise InputError(f"cannot write {str(err.filename or out)!r}: "
                          f"{err.strerror or err}") from None
     except DesignError as err:
         raise InputError(f"design {design.name!r}: assembly.step cannot be made: {err}") from None
-    finally:
-        if staging is not None and staging.exists():
-            shutil.rmtree(staging, ignore_errors=True)
-        for folder in reversed(created):
-            try:
-                folder.rmdir()
-            except OSError:
-                break
     return dataclasses.replace(assembly, path=out / OUT_FILES[1])
 
 
