@@ -39,3 +39,22 @@ def models():
         for p in _PRINCIPLES:
             models[(p, law)] = deformation_model(gear, p)
     return models
+
+
+@pytest.fixture(scope="session")
+def reference_build(tmp_path_factory):
+    """`strainwave build` of the reference gear, run once per session as a user runs it (a
+    subprocess): (output folder, picture path, completed process, seconds)."""
+    import subprocess
+    import sys
+    import time
+
+    root = tmp_path_factory.mktemp("reference-build")
+    out, picture = root / "out" / "reference", root / "pictures" / "parts.png"
+    started = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--out",
+                           str(out), "--picture", str(picture)], capture_output=True,
+                          text=True, timeout=600)
+    seconds = time.perf_counter() - started
+    assert done.returncode == 0, done.stderr[-3000:]
+    return out, picture, done, seconds

@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -32,14 +33,9 @@ def _leftovers(parent: Path) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    root = tmp_path_factory.mktemp("build")
-    started = time.perf_counter()
-    done = subprocess.run([*BUILD, "--out", "out/reference"], cwd=root, capture_output=True,
-                          text=True, timeout=600)
-    seconds = time.perf_counter() - started
-    assert done.returncode == 0, done.stderr[-3000:]
-    return root, root / "out" / "reference", done, seconds
+def built(reference_build):
+    out, _, done, seconds = reference_build
+    return out.parent.parent, out, done, seconds
 
 
 def test_build_writes_every_output_and_passes_every_check(built):
@@ -116,8 +112,10 @@ def _wait_for(process: subprocess.Popen, text: str, timeout: float = 120) -> str
     return seen
 
 
-def test_interrupted_and_killed_builds_leave_the_previous_output(built):
-    root, out, _, _ = built
+def test_interrupted_and_killed_builds_leave_the_previous_output(built, tmp_path):
+    # A copy of the session's build, so that the other tests keep theirs as it was.
+    shutil.copytree(built[1], tmp_path / "out" / "reference")
+    root, out = tmp_path, tmp_path / "out" / "reference"
     before = _snapshot(out)
     # SIGINT while the solids are written: exit 130, staging removed by the run itself.
     process = _start(root)

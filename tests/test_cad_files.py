@@ -21,7 +21,6 @@ import math
 import os
 import shutil
 import subprocess
-import sys
 import textwrap
 from pathlib import Path
 
@@ -30,6 +29,7 @@ import pytest
 from scipy.optimize import brentq
 
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
+from strainwave.export.commands.build import PART_FILES
 from strainwave.profiles import REFERENCE_GEAR, DCAProfile
 from strainwave.profiles.analysis import analyze
 from strainwave.profiles.swept import active_points
@@ -55,18 +55,14 @@ UM = 1e-3   # mm
 # -- the build, once ------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("build") / "reference"
-    picture = out.parent / "pictures" / "parts.png"
-    done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--out",
-                           str(out), "--picture", str(picture)], capture_output=True, text=True,
-                          timeout=300)
-    assert done.returncode == 0, done.stderr
-    assert sorted(p.name for p in out.iterdir()) == [
-        "ced.png", "circular_spline.step", "circular_spline.stl", "ctp.png", "flexspline.step",
-        "flexspline.stl"]
+def built(reference_build) -> Path:
+    """The session's reference build (tests/conftest.py): the part files are among its
+    outputs, and --picture copied parts.png to a folder it created."""
+    out, picture, _, _ = reference_build
+    assert set(PART_FILES) <= {p.name for p in out.iterdir()}
+    assert picture.read_bytes() == (out / "parts.png").read_bytes()
     assert picture.read_bytes().startswith(b"\x89PNG")
-    assert sorted(p.name for p in out.parent.iterdir()) == ["pictures", "reference"]
+    assert sorted(p.name for p in out.parent.parent.iterdir()) == ["out", "pictures"]
     return out
 
 
