@@ -54,11 +54,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _validate(design) -> None:
     """Everything that can refuse the design, before the CAD kernel loads (well under a
-    second), so that a design refused here gets one line only."""
+    second), so that a design refused here gets one line only: the CS flank of both
+    principles (the exact one is built, the approximate one is analysed beside it) and the
+    part dimensions against the flank."""
     from strainwave.cad.outline import active_cs_flank, circular_spline_outline
+    from strainwave.profiles import DesignError, solve
+    from strainwave.profiles.swept import fit_active_flank
 
     flank = active_cs_flank(design.gear, design.solver).flank.offset(
         design.circular_spline.flank_offset)
+    approximate = solve(design.gear, "approximate", "kinematic", design.solver)
+    try:
+        if not approximate.success:
+            raise DesignError(f"the conjugate solution failed: {approximate.message}")
+        fit_active_flank(approximate)
+    except DesignError as err:
+        raise DesignError(f"the approximate principle (analysed beside the exact one in every "
+                          f"build): {err}") from None
     fs_dims = design.flexspline.resolve(design.gear)
     cs_dims = design.circular_spline.resolve(design.gear, fs_dims)
     circular_spline_outline(design.gear, flank, cs_dims)
