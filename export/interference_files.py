@@ -16,12 +16,11 @@ Both write to the path given; the caller makes the set atomic (a temporary folde
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["CSV_COLUMNS", "write_interference_csv", "AssemblyFile",
+__all__ = ["CSV_COLUMNS", "check_to_dict", "write_interference_csv", "AssemblyFile",
            "write_interference_assembly", "CS_COLOUR", "FS_COLOUR", "OVERLAP_COLOUR"]
 
 CSV_COLUMNS = ("wg_angle_deg", "overlap_area_mm2", "overlap_volume_mm3", "min_clearance_um",
@@ -40,21 +39,15 @@ def write_interference_csv(report, path: str | Path) -> Path:
     --------
     >>> write_interference_csv(report, "interference.csv")        # doctest: +SKIP
     """
+    from .tables import write_csv
+
     sweep = report.sweep
     volume = {row.index: row.overlap_volume for row in report.volume_check
               if row.index is not None}
-    path = Path(path)
-    with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(CSV_COLUMNS)
-        for a, angle in enumerate(sweep.angles):
-            fs_tooth, cs_tooth = sweep.clearance_pair[a]
-            writer.writerow([repr(math.degrees(float(angle))),
-                             repr(float(sweep.overlap_area[a])),
-                             repr(float(volume[a])) if a in volume else "",
-                             repr(float(sweep.min_clearance[a]) * 1e3),
-                             int(fs_tooth), int(cs_tooth)])
-    return path
+    rows = ([math.degrees(float(angle)), float(sweep.overlap_area[a]), volume.get(a),
+             float(sweep.min_clearance[a]) * 1e3, *sweep.clearance_pair[a]]
+            for a, angle in enumerate(sweep.angles))
+    return write_csv(path, list(CSV_COLUMNS), rows)
 
 
 @dataclass(frozen=True)
@@ -110,3 +103,51 @@ def write_interference_assembly(design, report, path: str | Path, angle: float |
     products += [(solid, f"overlap_{i}", OVERLAP_COLOUR) for i, solid in enumerate(solids, 1)]
     write_assembly_step(products, path, "assembly")
     return AssemblyFile(path=Path(path), angle=theta, overlaps=len(solids))
+
+
+def check_to_dict(report) -> dict:
+    """The JSON object of a check (degrees, um, mm^2, mm^3)."""
+    sweep = report.sweep
+    worst = report.worst
+    return {
+        "principle": report.principle,
+        "tolerance_um": report.tolerance * 1e3,
+        "interference": report.interference,
+        "angles_deg": [math.degrees(a) for a in sweep.angles],
+        "overlap_area_mm2": [float(v) for v in sweep.overlap_area],
+        "min_clearance_um": [float(v * 1e3) for v in sweep.min_clearance],
+        "worst_pair": [list(p) for p in sweep.clearance_pair],
+        "worst": {"angle_deg": math.degrees(worst["angle"]), "fs_tooth": worst["fs_tooth"],
+                  "cs_tooth": worst["cs_tooth"], "overlap_area_mm2": worst["overlap_area"],
+                  "overlap_volume_mm3": worst["overlap_volume"],
+                  "min_clearance_um": worst["min_clearance"] * 1e3},
+        "volume_check": [_volume_row(row) for row in report.volume_check],
+        "mesh_check": {"triangles": dict(report.mesh.triangles),
+                       "stl_tolerance_um": report.mesh.tolerance * 1e3,
+                       "stl_angular_tolerance_deg": math.degrees(report.mesh.angular_tolerance),
+                       "band_mm": list(report.mesh.band), "seconds": report.mesh.seconds},
+        "face_width_mm": report.face_width,
+        "definitions": {
+            "min_clearance_um": "smallest signed distance between the FS teeth (flanks, tip) "
+                                "and the CS outline at that angle; < 0 is the overlap depth",
+            "interference": "true when some overlap is deeper than tolerance_um",
+            "worst_pair": "(FS tooth, CS tooth) where min_clearance_um is reached",
+            "volume_check": "overlap_volume_mm3: the FS band deformed at angle_deg against the "
+                            "CS, on the triangulations the STL files hold (mesh_check); "
+                            "area_times_width_mm3: the 2D overlap area times the band width; "
+                            "section_*: the extruded 10 um sections, intersected in 3D and 2D",
+            "wg": "WG angle counter-clockwise from its position with tooth #1 on the major "
+                  "axis; the FS turns by -angle/ratio (CS fixed)",
+        },
+    }
+
+
+def _volume_row(row) -> dict:
+    return {"angle_deg": math.degrees(row.angle), "overlap_volume_mm3": row.overlap_volume,
+            "area_times_width_mm3": row.area_times_width,
+            "relative_difference": row.relative_difference,
+            "section_volume_mm3": row.section_volume,
+            "section_area_times_width_mm3": row.section_area_times_width,
+            "pairs": [{"fs_tooth": i, "cs_tooth": k, "overlap_volume_mm3": v}
+                      for (i, k), v in sorted(row.pair_volume.items())],
+            "seconds": row.seconds}

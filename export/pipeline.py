@@ -160,7 +160,8 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         from strainwave.cad.solids import build_circular_spline, build_flexspline
 
         from .cad_files import write_step, write_stl
-        from .interference_files import write_interference_assembly, write_interference_csv
+        from .interference_files import (check_to_dict, write_interference_assembly,
+                                         write_interference_csv)
     fs_dims = design.flexspline.resolve(gear)
     cs_dims = design.circular_spline.resolve(gear, fs_dims)
     flank = analysis.flanks["exact"].offset(design.circular_spline.flank_offset)
@@ -240,7 +241,6 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
                         detail="smallest signed clearance of all tooth pairs; deeper than "
                                "the tolerance is interference"))
 
-    from .commands.check import check_to_dict
     from .report import analysis_checks
 
     checks = analysis_checks(analysis) + checks

@@ -95,6 +95,8 @@ def run(args: argparse.Namespace) -> int:
                                     export_params=design.export)
     except DesignError as err:
         raise design_error(design, "checked", err) from None
+    from ..interference_files import check_to_dict
+
     data = check_to_dict(report)
     assembly = None
     if args.out is not None:
@@ -146,51 +148,3 @@ def _write_outputs(design, report, parts, out: Path, theta: float | None):
     except DesignError as err:
         raise InputError(f"design {design.name!r}: assembly.step cannot be made: {err}") from None
     return dataclasses.replace(assembly, path=out / OUT_FILES[1])
-
-
-def check_to_dict(report) -> dict:
-    """The JSON object of a check (degrees, um, mm^2, mm^3)."""
-    sweep = report.sweep
-    worst = report.worst
-    return {
-        "principle": report.principle,
-        "tolerance_um": report.tolerance * 1e3,
-        "interference": report.interference,
-        "angles_deg": [math.degrees(a) for a in sweep.angles],
-        "overlap_area_mm2": [float(v) for v in sweep.overlap_area],
-        "min_clearance_um": [float(v * 1e3) for v in sweep.min_clearance],
-        "worst_pair": [list(p) for p in sweep.clearance_pair],
-        "worst": {"angle_deg": math.degrees(worst["angle"]), "fs_tooth": worst["fs_tooth"],
-                  "cs_tooth": worst["cs_tooth"], "overlap_area_mm2": worst["overlap_area"],
-                  "overlap_volume_mm3": worst["overlap_volume"],
-                  "min_clearance_um": worst["min_clearance"] * 1e3},
-        "volume_check": [_volume_row(row) for row in report.volume_check],
-        "mesh_check": {"triangles": dict(report.mesh.triangles),
-                       "stl_tolerance_um": report.mesh.tolerance * 1e3,
-                       "stl_angular_tolerance_deg": math.degrees(report.mesh.angular_tolerance),
-                       "band_mm": list(report.mesh.band), "seconds": report.mesh.seconds},
-        "face_width_mm": report.face_width,
-        "definitions": {
-            "min_clearance_um": "smallest signed distance between the FS teeth (flanks, tip) "
-                                "and the CS outline at that angle; < 0 is the overlap depth",
-            "interference": "true when some overlap is deeper than tolerance_um",
-            "worst_pair": "(FS tooth, CS tooth) where min_clearance_um is reached",
-            "volume_check": "overlap_volume_mm3: the FS band deformed at angle_deg against the "
-                            "CS, on the triangulations the STL files hold (mesh_check); "
-                            "area_times_width_mm3: the 2D overlap area times the band width; "
-                            "section_*: the extruded 10 um sections, intersected in 3D and 2D",
-            "wg": "WG angle counter-clockwise from its position with tooth #1 on the major "
-                  "axis; the FS turns by -angle/ratio (CS fixed)",
-        },
-    }
-
-
-def _volume_row(row) -> dict:
-    return {"angle_deg": math.degrees(row.angle), "overlap_volume_mm3": row.overlap_volume,
-            "area_times_width_mm3": row.area_times_width,
-            "relative_difference": row.relative_difference,
-            "section_volume_mm3": row.section_volume,
-            "section_area_times_width_mm3": row.section_area_times_width,
-            "pairs": [{"fs_tooth": i, "cs_tooth": k, "overlap_volume_mm3": v}
-                      for (i, k), v in sorted(row.pair_volume.items())],
-            "seconds": row.seconds}
