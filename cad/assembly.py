@@ -96,27 +96,46 @@ def overlap_solids(regions, face_width: float, simplify: float = 5e-5) -> list[S
     interference tolerance): the 5 um samples of a flank sliver would otherwise give some
     80 side faces per region and tens of MB of STEP for a visual check; the area moves by
     about 0.2 % on the reference gear's 5 um overlaps. Regions that collapse to fewer than
-    3 distinct points are left out.
+    3 distinct points are left out. A region whose simplified outline OCCT will not make a
+    valid solid of is extruded unsimplified; each connected piece becomes its own solid.
 
     Raises
     ------
     DesignError
-        When a region does not give one valid solid.
+        When a region gives no valid solid, simplified or not.
     """
     solids = []
     for contours in regions:
-        section = manifold3d.CrossSection([np.asarray(c, dtype=float) for c in contours])
-        if simplify > 0:
-            section = section.simplify(simplify)
-        # Outside first: the contour of the largest area.
-        loops = sorted((_clean_polygon(c) for c in section.to_polygons()),
-                       key=lambda c: -abs(_area(c)))
-        if not loops or len(loops[0]) < 3:
-            continue
-        wires = [Wire.make_polygon([Vector(x, y, 0.0) for x, y in loop], close=True)
-                 for loop in loops if len(loop) >= 3]
-        solid = Solid(extrude(Face(wires[0], wires[1:]), face_width).wrapped)
-        if not solid.is_valid:
+        exact = manifold3d.CrossSection([np.asarray(c, dtype=float) for c in contours])
+        made = _extruded(exact.simplify(simplify), face_width) if simplify > 0 else None
+        if not made:
+            # Simplifying a sliver a micron thin can leave loops OCCT will not make a face
+            # of, or none: the unsimplified outline then (more faces, but a valid solid).
+            made = _extruded(exact, face_width)
+        if made is None:
             raise DesignError("an overlap region does not extrude into a valid solid")
+        solids.extend(made)
+    return solids
+
+
+def _extruded(section: manifold3d.CrossSection, face_width: float) -> list[Solid] | None:
+    """One solid per connected piece of ``section`` (its outside and holes), or None when
+    OCCT does not make a valid solid of one of them. Pieces under 3 points are left out."""
+    solids = []
+    for piece in section.decompose():
+        # Outside first: the contour of the largest area.
+        loops = sorted((_clean_polygon(c) for c in piece.to_polygons()),
+                       key=lambda c: -abs(_area(c)))
+        loops = [loop for loop in loops if len(loop) >= 3]
+        if not loops:
+            continue
+        try:
+            wires = [Wire.make_polygon([Vector(x, y, 0.0) for x, y in loop], close=True)
+                     for loop in loops]
+            solid = Solid(extrude(Face(wires[0], wires[1:]), face_width).wrapped)
+        except Exception:           # OCCT refuses the face: treated as not valid
+            return None
+        if not solid.is_valid:
+            return None
         solids.append(solid)
     return solids

@@ -319,7 +319,7 @@ def test_small_seeded_sweep(tmp_path):
 
 @pytest.mark.slow
 def test_long_sweep(tmp_path):
-    # This seed draws SLIVER_OVERLAP (below): the sweep fails until that bug is fixed.
+    # This seed draws SLIVER_OVERLAP (below), which once failed in assembly.step.
     tally = sweep("long sweep (180 WG angles)", tmp_path, angles=180, examples=64,
                   seed_value=6)
     _assert_no_failures(tally)
@@ -373,7 +373,7 @@ def test_refusal_of_an_unfittable_approximate_flank_comes_before_any_work(tmp_pa
 #: the sliver overlaps at the worst WG angle (100 deg, 0.25 mm long, about 1 um thick) are
 #: simplified by 0.05 um in cad/assembly.overlap_solids into outlines that OCCT does not take
 #: as valid solids (unsimplified they are); that DesignError, raised while writing
-#: assembly.step, refuses the whole build.
+#: assembly.step, used to refuse the whole build (now the unsimplified outline is used).
 SLIVER_OVERLAP = Candidate(
     z1=368, module=0.99999,
     tooth={"addendum": 0.6102407475535111, "whole_depth": 1.5175509008102486,
@@ -385,11 +385,6 @@ SLIVER_OVERLAP = Candidate(
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=LateRefusal, reason=(
-    "bug: a sliver overlap region that cad/assembly.overlap_solids simplifies into an invalid "
-    "solid makes strainwave build exit 2 ('an overlap region does not extrude into a valid "
-    "solid', with the conjugation hint) after the whole build, instead of writing the parts "
-    "with the INTERFERENCE verdict"))
 def test_a_design_with_sliver_overlaps_builds_with_the_interference_verdict(tmp_path):
     outcome = run_build(SLIVER_OVERLAP, tmp_path / "build", angles=36)
     assert outcome.kind == "built"
