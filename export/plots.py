@@ -11,8 +11,6 @@
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -183,24 +181,14 @@ def plot_clearance(check, path: Path) -> Path:
 
 def _save(fig, path: Path) -> Path:
     """Write the PNG atomically (temporary file in the same folder, then rename)."""
-    plt = _pyplot()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
+    from .staging import atomic_file
+
     try:
-        with os.fdopen(fd, "wb") as handle:
+        with atomic_file(path) as handle:
             fig.savefig(handle, format="png", dpi=110)
-        # mkstemp makes the file private; give it what a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     finally:
-        plt.close(fig)
-    return path
+        _pyplot().close(fig)
+    return Path(path)
 
 
 def write_solution_plots(design: "Design", folder: Path, method: str = "kinematic") -> list[Path]:

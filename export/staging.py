@@ -18,10 +18,10 @@ import signal
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
+from typing import BinaryIO, Iterator
 
 __all__ = ["target_problem", "missing_parents", "remove_stale_staging", "staged_folder",
-           "commit", "apply_umask"]
+           "commit", "apply_umask", "atomic_file"]
 
 
 def target_problem(path: Path, what: str) -> str | None:
@@ -133,3 +133,21 @@ def staged_folder(out: Path, extra_parents: list[Path] = ()) -> Iterator[Path]:
                     folder.rmdir()
                 except OSError:
                     break
+
+
+@contextmanager
+def atomic_file(path: Path) -> Iterator[BinaryIO]:
+    """A binary file handle whose content appears at ``path`` only when the block ends
+    normally (a temporary file in the same folder, then a rename); on an error nothing is
+    left. The folder is created when missing."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    temporary = Path(name)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            yield handle
+        apply_umask([temporary])
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
