@@ -32,7 +32,7 @@ from strainwave.profiles.analysis import PolylineDistance, rotate
 from strainwave.profiles.deformation import to_cs_frame
 from strainwave.profiles.swept import polar_angle
 
-from .outline import active_cs_flank, flexspline_outline
+from .outline import flexspline_outline
 
 __all__ = ["FSToothOutline", "fs_tooth_outline", "CSLocalGeometry", "cs_local_geometry",
            "place_fs_teeth", "AngleCheck", "check_angle", "InterferenceSweep", "sweep_2d",
@@ -589,10 +589,9 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     fs_dims = fs_params.resolve(gear)
     cs_dims = cs_params.resolve(gear, fs_dims)
     if parts is None:
-        from .solids import build_circular_spline, build_flexspline
+        from .solids import build_parts
 
-        flank = active_cs_flank(gear, solver).flank.offset(cs_params.flank_offset)
-        parts = (build_flexspline(gear, fs_dims), build_circular_spline(gear, flank, cs_dims))
+        parts = build_parts(gear, solver, fs_params, cs_params)
     fs_part, cs_part = parts
     if (fs_part.name, cs_part.name) != ("flexspline", "circular_spline"):
         raise ValueError(f"parts must be (flexspline, circular_spline), not "

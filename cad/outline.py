@@ -33,7 +33,8 @@ from strainwave.profiles.swept import fit_active_flank
 from .params import CircularSplineDimensions, flexspline_root_radius, flexspline_tip_radius
 
 __all__ = ["Arc", "Line", "Segment", "ToothedOutline", "CircularSplineOutline",
-           "ActiveFlank", "active_cs_flank", "flexspline_outline", "circular_spline_outline",
+           "ActiveFlank", "active_cs_flank", "built_cs_flank", "flexspline_outline",
+           "circular_spline_outline",
            "loop_area"]
 
 _TWO_PI = 2 * math.pi
@@ -258,6 +259,14 @@ def active_cs_flank(gear: GearParams, solver: SolverParams | None = None) -> Act
     fit = fit_active_flank(result)
     return ActiveFlank(result=result, flank=fit.flank, concave_points=fit.concave_points,
                        convex_points=fit.convex_points)
+
+
+def built_cs_flank(gear: GearParams, solver: SolverParams | None,
+                   flank_offset: float) -> CSFlank:
+    """The CS flank the circular spline is made from: the exact principle's active-point fit
+    (:func:`active_cs_flank`) moved by ``flank_offset`` (mm, the design's
+    ``circular_spline.flank_offset``)."""
+    return active_cs_flank(gear, solver).flank.offset(flank_offset)
 
 
 def _angle(v: np.ndarray) -> float:

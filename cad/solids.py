@@ -33,12 +33,13 @@ from OCP.collections import List_TopoDS_Shape
 from strainwave.profiles import DesignError, GearParams
 from strainwave.profiles.fitting import CSFlank
 
-from .outline import (Arc, Segment, ToothedOutline, circular_spline_outline,
+from .outline import (Arc, Segment, ToothedOutline, built_cs_flank, circular_spline_outline,
                       flexspline_outline)
-from .params import CircularSplineDimensions, FlexsplineDimensions
+from .params import (CircularSplineDimensions, CircularSplineParams, FlexsplineDimensions,
+                     FlexsplineParams)
 
-__all__ = ["PartSolid", "build_flexspline", "build_circular_spline", "section_wire",
-           "flexspline_body_profile", "revolved_volume", "bolt_hole_centres"]
+__all__ = ["PartSolid", "build_flexspline", "build_circular_spline", "build_parts",
+           "section_wire", "flexspline_body_profile", "revolved_volume", "bolt_hole_centres"]
 
 
 @dataclass(frozen=True)
@@ -223,6 +224,16 @@ def build_circular_spline(gear: GearParams, flank: CSFlank,
     area = math.pi * outer_r**2 - outline.area - len(holes) * math.pi * hole_r**2
     return PartSolid(name="circular_spline", solid=solid, outline=outline, section_area=area,
                      face_width=dims.face_width, body_volume=0.0)
+
+
+def build_parts(gear: GearParams, solver, flexspline: FlexsplineParams,
+                circular_spline: CircularSplineParams) -> tuple[PartSolid, PartSolid]:
+    """(flexspline, circular spline) of a design: the dimensions resolved for ``gear`` and
+    the CS made from :func:`~strainwave.cad.outline.built_cs_flank`."""
+    fs_dims = flexspline.resolve(gear)
+    cs_dims = circular_spline.resolve(gear, fs_dims)
+    flank = built_cs_flank(gear, solver, circular_spline.flank_offset)
+    return build_flexspline(gear, fs_dims), build_circular_spline(gear, flank, cs_dims)
 
 
 def bolt_hole_centres(dims: CircularSplineDimensions) -> np.ndarray:

@@ -127,7 +127,7 @@ def resolved_defaults(design: Design) -> dict[str, float]:
     The CS tip radius is the end of the fitted flank, so this solves the exact principle
     (about half a second for the reference gear). Raises DesignError when it cannot.
     """
-    from strainwave.cad.outline import active_cs_flank, circular_spline_outline
+    from strainwave.cad.outline import built_cs_flank, circular_spline_outline
 
     tooth = design.gear.tooth
     values = {"tooth.tangent_length": tooth.derived_tangent_length,
@@ -141,8 +141,7 @@ def resolved_defaults(design: Design) -> dict[str, float]:
     for key in SCHEMA["circular_spline"]:
         if key not in ("bolt_holes", "flank_offset", "tip_radius"):
             values[f"circular_spline.{key}"] = getattr(cs, key)
-    flank = active_cs_flank(design.gear, design.solver).flank.offset(
-        design.circular_spline.flank_offset)
+    flank = built_cs_flank(design.gear, design.solver, design.circular_spline.flank_offset)
     values["circular_spline.tip_radius"] = circular_spline_outline(design.gear, flank,
                                                                    cs).tip_radius
     return values

@@ -87,11 +87,10 @@ def write_interference_assembly(design, report, path: str | Path, angle: float |
     if parts is not None:
         circular_spline = parts[1].solid
     else:
-        from strainwave.cad.outline import active_cs_flank
+        from strainwave.cad.outline import built_cs_flank
         from strainwave.cad.solids import build_circular_spline
 
-        flank = active_cs_flank(gear, design.solver).flank.offset(
-            design.circular_spline.flank_offset)
+        flank = built_cs_flank(gear, design.solver, design.circular_spline.flank_offset)
         cs_dims = design.circular_spline.resolve(gear, fs_dims)
         circular_spline = build_circular_spline(gear, flank, cs_dims).solid
     flexspline = deformed_flexspline_solid(report.model, theta, fs_dims.bore_radius,

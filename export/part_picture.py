@@ -8,8 +8,12 @@ same STL meshes, so the picture shows what the files hold.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import trimesh
 
 __all__ = ["render_parts"]
 
@@ -60,16 +64,18 @@ def _section(ax, mesh, z: float, colour: str, label: str, window: float) -> None
         first = False
 
 
-def render_parts(flexspline_stl: Path, circular_spline_stl: Path, path: Path,
+def render_parts(flexspline_stl: Path | trimesh.Trimesh,
+                 circular_spline_stl: Path | trimesh.Trimesh, path: Path,
                  flexspline_face_width: float, circular_spline_face_width: float,
                  title: str = "") -> Path:
     """Render both STL meshes and their mid-face sections (at half of each face width, the
-    toothed part starting at z = 0) into a PNG at ``path``."""
+    toothed part starting at z = 0) into a PNG at ``path``. Each mesh is an STL path, or the
+    file already loaded (a ``trimesh.Trimesh``)."""
     import trimesh
 
     plt = _pyplot()
-    fs = trimesh.load_mesh(flexspline_stl)
-    cs = trimesh.load_mesh(circular_spline_stl)
+    fs, cs = (m if isinstance(m, trimesh.Trimesh) else trimesh.load_mesh(m)
+              for m in (flexspline_stl, circular_spline_stl))
     # Shown with the open, toothed end of the flexspline up (z -> length - z, a mirror, so
     # the facets are flipped back to keep their normals outward).
     fs_view = fs.copy()

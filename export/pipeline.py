@@ -204,18 +204,19 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
 
         from .part_picture import render_parts
 
-        stl = {}
+        stl, meshes = {}, []
         for part in parts:
             path = folder / f"{part.name}.stl"
             mesh = trimesh.load_mesh(path)
+            meshes.append(mesh)
             stl[part.name] = {"triangles": _stl_triangles(path),
                               "watertight": bool(mesh.is_watertight),
                               "volume_mm3": float(mesh.volume),
                               "chordal_tolerance_um": tolerance * 1e3,
                               "angular_tolerance_deg": math.degrees(angular)}
-        render_parts(folder / "flexspline.stl", folder / "circular_spline.stl",
-                     folder / "parts.png", flexspline.face_width, circular_spline.face_width,
-                     design.name)
+        # The meshes just read: the picture is of the files as written, read once.
+        render_parts(*meshes, folder / "parts.png", flexspline.face_width,
+                     circular_spline.face_width, design.name)
 
     with progress.stage("checking the solids"):
         # OCCT computes these on every call: once per part.

@@ -57,12 +57,11 @@ def _validate(design) -> None:
     second), so that a design refused here gets one line only: the CS flank of both
     principles (the exact one is built, the approximate one is analysed beside it) and the
     part dimensions against the flank."""
-    from strainwave.cad.outline import active_cs_flank, circular_spline_outline
+    from strainwave.cad.outline import built_cs_flank, circular_spline_outline
     from strainwave.profiles import DesignError, solve
     from strainwave.profiles.swept import fit_active_flank
 
-    flank = active_cs_flank(design.gear, design.solver).flank.offset(
-        design.circular_spline.flank_offset)
+    flank = built_cs_flank(design.gear, design.solver, design.circular_spline.flank_offset)
     approximate = solve(design.gear, "approximate", "kinematic", design.solver)
     try:
         if not approximate.success:

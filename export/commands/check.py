@@ -79,16 +79,11 @@ def run(args: argparse.Namespace) -> int:
         angles = [2 * math.pi * i / args.angles for i in range(args.angles)]
     try:
         from strainwave.cad.interference import interference_check
-        from strainwave.cad.outline import active_cs_flank
-        from strainwave.cad.solids import build_circular_spline, build_flexspline
+        from strainwave.cad.solids import build_parts
 
         # The parts once, for the mesh check and the assembly.
-        flank = active_cs_flank(design.gear, design.solver).flank.offset(
-            design.circular_spline.flank_offset)
-        fs_dims = design.flexspline.resolve(design.gear)
-        cs_dims = design.circular_spline.resolve(design.gear, fs_dims)
-        parts = (build_flexspline(design.gear, fs_dims),
-                 build_circular_spline(design.gear, flank, cs_dims))
+        parts = build_parts(design.gear, design.solver, design.flexspline,
+                            design.circular_spline)
         report = interference_check(design.gear, design.solver, design.flexspline,
                                     design.circular_spline, design.check, angles,
                                     args.principle, progress=_progress, parts=parts,
