@@ -53,15 +53,20 @@ def _shaded(ax, mesh, colour: tuple[float, float, float], elev: float, azim: flo
 
 
 def _section(ax, mesh, z: float, colour: str, label: str, window: float) -> None:
-    section = mesh.section(plane_origin=[0, 0, z], plane_normal=[0, 0, 1])
-    first = True
-    for loop in section.discrete:
-        xy = loop[:, :2]
-        near = (np.abs(xy[:, 0]) < window) & (xy[:, 1] > 0)
-        if not near.any():
-            continue
-        ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=0.9, label=label if first else None)
-        first = False
+    """The mesh cut by the plane at height ``z``, drawn near +Y.
+
+    ``trimesh.intersections.mesh_plane`` gives the cut as loose line segments (numpy only);
+    they are drawn as they are, without chaining them into loops, which trimesh's Path
+    would do through networkx (a dependency this picture does not need).
+    """
+    from matplotlib.collections import LineCollection
+    from trimesh.intersections import mesh_plane
+
+    segments = mesh_plane(mesh, plane_normal=[0.0, 0.0, 1.0], plane_origin=[0.0, 0.0, z])
+    xy = np.asarray(segments)[:, :, :2]
+    near = np.any((np.abs(xy[..., 0]) < window) & (xy[..., 1] > 0), axis=1)
+    if near.any():
+        ax.add_collection(LineCollection(xy[near], colors=colour, linewidths=0.9, label=label))
 
 
 def render_parts(flexspline_stl: Path | trimesh.Trimesh,

@@ -169,7 +169,10 @@ def test_uncommenting_a_key_fixes_it_and_still_loads(template, tmp_path, flank, 
     assert all(getattr(part, key) is not None for key in keys)
     fixed, default = _resolved(design, flank), _resolved(PRESET, flank)
     for name, value in default.items():
-        assert fixed[name] == pytest.approx(value, rel=1e-11, abs=1e-12), name
+        if isinstance(value, str):          # flexspline.shape: approx takes numbers only
+            assert fixed[name] == value, name
+        else:
+            assert fixed[name] == pytest.approx(value, rel=1e-11, abs=1e-12), name
 
 
 def test_the_concave_centre_pair_goes_together(template, tmp_path):
