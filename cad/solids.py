@@ -179,7 +179,7 @@ def build_flexspline(gear: GearParams, dims: FlexsplineDimensions) -> PartSolid:
     >>> from strainwave.cad.params import FlexsplineParams
     >>> dims = FlexsplineParams(shape="ring").resolve(REFERENCE_GEAR)
     >>> part = build_flexspline(REFERENCE_GEAR, dims)
-    >>> abs(part.solid.volume / part.expected_volume - 1) < 1e-9
+    >>> print(abs(part.solid.volume / part.expected_volume - 1) < 1e-9)
     True
     """
     outline = flexspline_outline(gear)

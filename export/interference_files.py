@@ -33,12 +33,8 @@ OVERLAP_COLOUR = (1.0, 0.0, 0.0)
 
 def write_interference_csv(report, path: str | Path) -> Path:
     """Write the sweep of ``report`` (an :class:`~strainwave.cad.interference.
-    InterferenceReport`) as CSV: a header row, then one row per WG angle.
-
-    Examples
-    --------
-    >>> write_interference_csv(report, "interference.csv")        # doctest: +SKIP
-    """
+    InterferenceReport`) as CSV: a header row (:data:`CSV_COLUMNS`), then one row per WG
+    angle; returns ``path``."""
     from .tables import write_csv
 
     sweep = report.sweep

@@ -59,7 +59,7 @@ def fit_circle(points: np.ndarray) -> CircleFit:
     >>> import numpy as np
     >>> t = np.linspace(0.0, 0.3, 50)
     >>> fit = fit_circle(np.c_[1 + 2 * np.cos(t), -1 + 2 * np.sin(t)])
-    >>> [round(v, 9) for v in (*fit.center, fit.radius)]
+    >>> [round(float(v), 9) for v in (*fit.center, fit.radius)]
     [1.0, -1.0, 2.0]
     """
     points = np.asarray(points, dtype=float)

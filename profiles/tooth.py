@@ -54,7 +54,7 @@ class DCAProfile:
     --------
     >>> from strainwave.profiles import REFERENCE_GEAR, DCAProfile
     >>> profile = DCAProfile(REFERENCE_GEAR.tooth)
-    >>> [round(v, 4) for v in profile.point(0.0)]   # the tip corner A
+    >>> [round(float(v), 4) for v in profile.point(0.0)]   # the tip corner A
     [0.1119, 0.9]
     """
 

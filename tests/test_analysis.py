@@ -167,11 +167,10 @@ def test_analysis_runs_and_reports_four_combinations():
 
 def test_analyze_cli_json(tmp_path):
     import json
-    import subprocess
-    import sys
 
-    done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "analyze", "--json",
-                           "--plots", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    from cli_runner import run_cli
+
+    done = run_cli("analyze", "--json", "--plots", tmp_path)
     assert done.returncode == 0, done.stderr
     d = json.loads(done.stdout)
     row = d["backlash"][0]
@@ -191,12 +190,9 @@ def test_analyze_cli_json(tmp_path):
 
 
 def test_analyze_bad_input_exits_2(tmp_path):
-    import subprocess
-    import sys
+    from cli_runner import run_cli
 
-    done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "analyze",
-                           "--set", "gear.circular_spline_teeth=161"], capture_output=True,
-                          text=True, timeout=120, cwd=tmp_path)
+    done = run_cli("analyze", "--set", "gear.circular_spline_teeth=161", cwd=tmp_path)
     assert done.returncode == 2 and "gear.circular_spline_teeth" in done.stderr
     assert "Traceback" not in done.stderr and list(tmp_path.iterdir()) == []
 

@@ -2,19 +2,21 @@
 line on stderr that names the key and the value, without a traceback, and leaves the output
 folder of a previous run exactly as it was (no staging folder beside it either).
 
-Each case is a real process (``python -m strainwave.export.cli``), so this also proves that
-the refusal comes before the CAD kernel is loaded: the build prints a progress line on stderr
-for every stage from "loading the CAD kernel" on, and here stderr holds the error line only.
+The cases run in-process (:func:`strainwave.export.cli.main`); stderr holding the error line
+only also proves that the refusal comes before the CAD kernel is loaded (the build prints a
+progress line for every stage from "loading the CAD kernel" on). A few run the installed
+``strainwave`` console script as a real process, so the entry point is tested as a user runs
+it.
 """
 
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 from typing import NamedTuple
 
 import pytest
+from cli_runner import console_script, run_cli
 
 
 class Case(NamedTuple):
@@ -112,13 +114,12 @@ def _snapshot(folder: Path) -> dict[str, bytes | None]:
             for p in sorted(folder.rglob("*"))}
 
 
-@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
-def test_bad_input_is_refused_in_one_line_and_writes_nothing(tmp_path, case):
+def _arguments(tmp_path: Path, case: Case) -> list[str]:
     previous = tmp_path / "previous"
     previous.mkdir()
     (previous / "sentinel.txt").write_bytes(b"from a previous run\n")
     (previous / "flexspline.step").write_bytes(b"ISO-10303-21; not really\n")
-    args = [sys.executable, "-m", "strainwave.export.cli", case.command]
+    args = [case.command]
     if case.toml is not None:
         (tmp_path / "bad.toml").write_text(case.toml, encoding="utf-8")
         args.append("bad.toml")
@@ -126,10 +127,10 @@ def test_bad_input_is_refused_in_one_line_and_writes_nothing(tmp_path, case):
         args += ["--set", text]
     if case.command == "build":
         args += ["--out", "previous"]
-    before = _snapshot(tmp_path)
+    return args
 
-    done = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=120)
 
+def _refused_in_one_line(done, case: Case) -> None:
     assert done.returncode == 2, (done.returncode, done.stderr)
     assert "Traceback" not in done.stdout + done.stderr
     assert done.stdout == ""
@@ -137,4 +138,27 @@ def test_bad_input_is_refused_in_one_line_and_writes_nothing(tmp_path, case):
     assert len(lines) == 1, done.stderr
     assert lines[0].startswith("strainwave: error: "), lines[0]
     assert case.named in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_bad_input_is_refused_in_one_line_and_writes_nothing(tmp_path, case):
+    args = _arguments(tmp_path, case)
+    before = _snapshot(tmp_path)
+    _refused_in_one_line(run_cli(*args, cwd=tmp_path), case)
+    assert _snapshot(tmp_path) == before
+
+
+#: One case per command kind, run through the installed console script.
+_PROCESS_CASES = ("unknown-key", "cs-tip-past-the-flank", "check-no-angles",
+                  "solve-convex-arc-misses-the-tip")
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c.id in _PROCESS_CASES],
+                         ids=list(_PROCESS_CASES))
+def test_the_console_script_refuses_in_one_line(tmp_path, case):
+    args = _arguments(tmp_path, case)
+    before = _snapshot(tmp_path)
+    done = subprocess.run([str(console_script()), *args], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+    _refused_in_one_line(done, case)
     assert _snapshot(tmp_path) == before

@@ -2,19 +2,17 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from cli_runner import run_cli as run_strainwave
 
-from strainwave.export.cli import main
 from strainwave.export import staging as staging_module
+from strainwave.export.cli import main
 
 
-def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", *args],
-                          capture_output=True, text=True, cwd=cwd, timeout=300)
+def run_cli(*args: str, cwd: Path):
+    return run_strainwave("build", *args, cwd=cwd)
 
 
 def tree(folder: Path) -> list[str]:

@@ -11,14 +11,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_runner import run_cli as run_in_process
 
 from strainwave.export.cli import main
 from strainwave.profiles import REFERENCE_GEAR, solve
 
 
-def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "strainwave.export.cli", *args],
-                          capture_output=True, text=True, cwd=cwd, timeout=120)
+def run_cli(*args: str, cwd: Path | None = None):
+    """In-process (tests/cli_runner.py); the lazy-import test below starts a real process."""
+    return run_in_process(*args, cwd=cwd)
 
 
 @pytest.fixture(scope="module")

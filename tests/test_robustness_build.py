@@ -23,7 +23,8 @@ the reference tooth (spreads of 2 %, kappa 0.95-1.03) where some 15 % build, so 
 sweep exercises the CAD stages too, not only the refusals.
 
 The interference check samples fewer WG angles than the default 720 to keep the time down:
-36 in the default run, 180 in the slow sweep. Run with ``-s`` to see the tallies (built,
+36 in the seeded sweep, 180 in the long one. The builds are marked slow (20-70 s each);
+the refusals run by default. Run with ``-s`` to see the tallies (built,
 refused, failed) and the refusal messages grouped by kind.
 """
 
@@ -311,6 +312,7 @@ def _assert_no_failures(tally: Tally) -> None:
     assert not tally.failures, "\n\n".join(why for _, why in tally.failures)
 
 
+@pytest.mark.slow
 def test_small_seeded_sweep(tmp_path):
     tally = sweep("seeded sweep (36 WG angles)", tmp_path, angles=36, examples=3,
                   seed_value=20261215)
@@ -325,6 +327,7 @@ def test_long_sweep(tmp_path):
     _assert_no_failures(tally)
 
 
+@pytest.mark.slow
 def test_reference_tooth_at_module_05_z1_200_builds(tmp_path):
     # At z1 = 200 the reference tooth is dual conjugate for kappa 0.98-0.99 only (see the
     # refusal below); 0.985 sits inside that band.
