@@ -15,7 +15,7 @@ import sys
 from typing import Sequence
 
 from .commands import COMMAND_MODULES
-from .commands.common import InputError, fail
+from .commands.common import EXIT_INTERRUPTED, InputError, fail
 
 __all__ = ["main"]
 
@@ -59,7 +59,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(str(err))
     except KeyboardInterrupt:
         print("strainwave: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         return 0
 

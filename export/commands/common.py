@@ -11,7 +11,16 @@ if TYPE_CHECKING:
     from ..design import Design
 
 __all__ = ["InputError", "fail", "add_design_arguments", "read_design", "check_folder_option",
-           "design_error"]
+           "design_error", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED", "EXIT_INTERRUPTED"]
+
+#: Exit codes of every command, for scripts and CI pipelines.
+EXIT_OK = 0
+#: Bad input: one line on stderr names the key, the value and what is allowed; nothing written.
+EXIT_BAD_INPUT = 2
+#: The run completed (its files are written) but a check failed.
+EXIT_CHECK_FAILED = 3
+#: Interrupted (Ctrl-C, SIGTERM): nothing of the run is left.
+EXIT_INTERRUPTED = 130
 
 
 class InputError(Exception):
@@ -22,7 +31,7 @@ class InputError(Exception):
 def fail(message: str) -> int:
     """Print one error line for the user and return exit code 2 (bad input)."""
     print(f"strainwave: error: {message}", file=sys.stderr)
-    return 2
+    return EXIT_BAD_INPUT
 
 
 def add_design_arguments(parser: argparse.ArgumentParser) -> None:
