@@ -17,10 +17,10 @@ circle; even at the major axis that stays below the CS tip circle
 (:func:`~strainwave.cad.outline.circular_spline_outline` refuses a CS tip that does not clear
 it), so leaving it out loses nothing. Every band vertex is moved by the rigid placement of
 the FS tooth whose sector (+-pi/z1 about the tooth axis) holds it, the placement the 2D check
-and :func:`~strainwave.cad.assembly.deformed_flexspline_solid` use; z is unchanged (the
-paper's plane model: a straight ring, no coning). The topology is unchanged, so the moved
-mesh is still a closed manifold: per WG angle only the FS vertices move and one boolean runs
-against the CS manifold built once.
+and :func:`~strainwave.cad.deformed_flexspline.deformed_flexspline_solid` use; z is
+unchanged (the paper's plane model: a straight ring, no coning). The topology is unchanged,
+so the moved mesh is still a closed manifold: per WG angle only the FS vertices move and one
+boolean runs against the CS manifold built once.
 
 The volume is that of the exported facets, not of the B-rep: at the default 1 um / 5 deg the
 chords of the 0.5-0.6 mm flank arcs sag by up to 0.57 um (the angular limit). On the 5 um

@@ -21,10 +21,11 @@ import numpy as np
 from build123d import Axis, Edge, Face, Plane, Solid, Vector, Wire
 from OCP.BOPAlgo import BOPAlgo_GlueShift
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+from OCP.BRepBuilderAPI import (BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace,
+                                BRepBuilderAPI_MakeWire)
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.GC import GC_MakeArcOfCircle
-from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pnt
+from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pln, gp_Pnt
 from OCP.TopAbs import TopAbs_SOLID
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS
@@ -39,7 +40,8 @@ from .params import (CircularSplineDimensions, CircularSplineParams, FlexsplineD
                      FlexsplineParams)
 
 __all__ = ["PartSolid", "build_flexspline", "build_circular_spline", "build_parts",
-           "section_wire", "flexspline_body_profile", "revolved_volume", "bolt_hole_centres"]
+           "section_wire", "segments_wire", "planar_face", "flexspline_body_profile",
+           "revolved_volume", "bolt_hole_centres"]
 
 
 @dataclass(frozen=True)
@@ -95,10 +97,49 @@ def _edge(segment: Segment) -> Edge:
 
 def section_wire(outline: ToothedOutline) -> Wire:
     """The outline as one closed wire of exact edges (one per segment)."""
-    wire = Wire([_edge(seg) for seg in outline.segments])
-    if not wire.is_closed:
+    return segments_wire(outline.segments)
+
+
+def segments_wire(segments) -> Wire:
+    """A closed loop of :class:`~strainwave.cad.outline.Arc` and ``Line`` segments as one
+    wire of exact edges (one per segment), in the loop's order.
+
+    The edges are added one after the other (each starts where the previous one ends), which
+    takes 0.1 s for 1,440 edges; build123d's ``Wire(edges)`` sorts them first (0.5 s).
+
+    Raises
+    ------
+    DesignError
+        When the edges do not close into one wire.
+    """
+    maker = BRepBuilderAPI_MakeWire()
+    for segment in segments:
+        maker.Add(_edge(segment).wrapped)
+    wire = Wire(maker.Wire()) if maker.IsDone() else None
+    if wire is None or not wire.is_closed:
         raise DesignError("the toothed section does not close into one wire")
     return wire
+
+
+def planar_face(outer: Wire, holes: list[Wire]) -> Face:
+    """The face in the plane z = 0 bounded by ``outer`` with ``holes``, all wires closed and
+    counter-clockwise seen from +Z (the holes are reversed here).
+
+    OCCT's face maker directly: build123d's ``Face(outer, holes)`` also runs a shape fix that
+    takes 1 s on a 1,440-edge section and changes nothing in a valid one. The solid made of
+    the face is checked (BRepCheck, :mod:`strainwave.cad.topology`), not the face.
+
+    Raises
+    ------
+    DesignError
+        When OCCT does not make the face.
+    """
+    maker = BRepBuilderAPI_MakeFace(gp_Pln(), outer.wrapped, True)
+    for hole in holes:
+        maker.Add(TopoDS.Wire(hole.wrapped.Reversed()))
+    if not maker.IsDone():
+        raise DesignError("a section does not make a planar face")
+    return Face(maker.Face())
 
 
 def _one_valid_solid(shape, what: str) -> Solid:
@@ -184,7 +225,7 @@ def build_flexspline(gear: GearParams, dims: FlexsplineDimensions) -> PartSolid:
     """
     outline = flexspline_outline(gear)
     bore = Wire.make_circle(dims.bore_radius, Plane.XY)
-    face = Face(section_wire(outline), [bore])
+    face = planar_face(section_wire(outline), [bore])
     ring = Solid.extrude(face, Vector(0.0, 0.0, dims.face_width))
     profile = flexspline_body_profile(dims)
     shape = ring.wrapped
@@ -217,7 +258,7 @@ def build_circular_spline(gear: GearParams, flank: CSFlank,
     hole_r = dims.bolt_hole_diameter / 2
     inner = [section_wire(outline)]
     inner.extend(Wire.make_circle(hole_r, Plane(origin=(x, y, 0.0))) for x, y in holes)
-    face = Face(Wire.make_circle(outer_r, Plane.XY), inner)
+    face = planar_face(Wire.make_circle(outer_r, Plane.XY), inner)
     solid = _one_valid_solid(Solid.extrude(face, Vector(0.0, 0.0, dims.face_width)).wrapped,
                              "circular spline")
     solid.label = "circular_spline"

@@ -5,6 +5,8 @@
 * STL: binary, meshed with an *absolute* chordal deviation (mm) and an angular deviation
   (rad). build123d's ``export_stl`` meshes with a relative deflection, which is not the
   tolerance a design file states, hence the own mesher call here.
+* BREP: OCCT's own text format, lossless (:data:`BREP_VERSION`, which OCCT 7.x reads too:
+  FreeCAD 0.20 on OCCT 7.6, CadQuery on OCP 7.7), without triangulation.
 
 Both write to the path given; :mod:`strainwave.export.commands.build` makes the whole set
 atomic by writing into a temporary folder first.
@@ -12,6 +14,7 @@ atomic by writing into a temporary folder first.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
@@ -21,6 +24,7 @@ from OCP.IFSelect import IFSelect_ReturnStatus
 from OCP.Interface import Interface_Static
 from OCP.Message import Message, Message_Gravity
 from OCP.StlAPI import StlAPI_Writer
+from OCP.TopTools import TopTools_FormatVersion
 from OCP.STEPCAFControl import STEPCAFControl_Controller, STEPCAFControl_Writer
 from OCP.STEPControl import STEPControl_Controller, STEPControl_StepModelType
 from OCP.TCollection import TCollection_ExtendedString, TCollection_HAsciiString
@@ -31,10 +35,13 @@ from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
 from OCP.XCAFDoc import XCAFDoc_ColorType, XCAFDoc_DocumentTool
 from OCP.XSControl import XSControl_WorkSession
 
-__all__ = ["write_step", "write_assembly_step", "write_stl", "STEP_SCHEMA"]
+__all__ = ["write_step", "write_assembly_step", "write_stl", "write_brep", "brep_bytes",
+           "STEP_SCHEMA", "BREP_VERSION"]
 
 #: The STEP application protocol written (OCCT's name for AP214 IS).
 STEP_SCHEMA = "AP214IS"
+#: The BREP format version written ("CASCADE Topology V2", no triangulation).
+BREP_VERSION = TopTools_FormatVersion.TopTools_FormatVersion_VERSION_2
 
 
 def write_step(shape, path: str | Path, name: str) -> Path:
@@ -118,4 +125,19 @@ def write_stl(shape, path: str | Path, tolerance: float, angular_tolerance: floa
     writer.ASCIIMode = False
     if not writer.Write(topo, str(path)):
         raise OSError(f"OCCT could not write {str(path)!r}")
+    return path
+
+
+def brep_bytes(shape) -> bytes:
+    """``shape`` (a build123d shape or a TopoDS_Shape) as BREP text (:data:`BREP_VERSION`,
+    mm, no triangulation)."""
+    stream = io.BytesIO()
+    BRepTools.Write_s(getattr(shape, "wrapped", shape), stream, False, False, BREP_VERSION)
+    return stream.getvalue()
+
+
+def write_brep(shape, path: str | Path) -> Path:
+    """Write ``shape`` as a BREP file (:func:`brep_bytes`); returns ``path``."""
+    path = Path(path)
+    path.write_bytes(brep_bytes(shape))
     return path

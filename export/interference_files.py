@@ -1,4 +1,5 @@
-"""The interference check's files: ``interference.csv`` and ``assembly.step``.
+"""The interference check's files: ``interference.csv``, ``assembly.step`` (and
+``assembly.FCStd``, :mod:`strainwave.export.assembly_document`).
 
 * ``interference.csv``: one row per sampled WG angle, units in the column names.
   ``fs_tooth``, ``cs_tooth`` are the pair that has the smallest clearance at that angle (the
@@ -10,6 +11,7 @@
   its own red solid (``overlap_1``, ...; none when nothing overlaps), for a visual check in
   FreeCAD. The overlap solids are the 2D check's overlap regions (deeper than its 0.25 um
   area depth, outlines sampled every 5 um) extruded over the axial band both parts share.
+  The deformed FS is one shell with annular end faces (issue 17).
 
 Both write to the path given; the caller makes the set atomic (a temporary folder first).
 """
@@ -17,18 +19,14 @@ Both write to the path given; the caller makes the set atomic (a temporary folde
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 __all__ = ["CSV_COLUMNS", "check_to_dict", "write_interference_csv", "AssemblyFile",
-           "write_interference_assembly", "CS_COLOUR", "FS_COLOUR", "OVERLAP_COLOUR"]
+           "write_interference_assembly", "assembly_solids_of"]
 
 CSV_COLUMNS = ("wg_angle_deg", "overlap_area_mm2", "overlap_volume_mm3", "min_clearance_um",
                "fs_tooth", "cs_tooth")
-#: sRGB colours of the assembly's products.
-CS_COLOUR = (0.6, 0.6, 0.65)
-FS_COLOUR = (0.2, 0.5, 0.9)
-OVERLAP_COLOUR = (1.0, 0.0, 0.0)
 
 
 def write_interference_csv(report, path: str | Path) -> Path:
@@ -48,23 +46,24 @@ def write_interference_csv(report, path: str | Path) -> Path:
 
 @dataclass(frozen=True)
 class AssemblyFile:
-    """What :func:`write_interference_assembly` wrote: the file, the WG angle (rad) and the
-    number of red overlap solids."""
+    """What :func:`write_interference_assembly` wrote: the file, the WG angle (rad), the
+    number of red overlap solids and the solids themselves."""
 
     path: Path
     angle: float
     overlaps: int
+    solids: object = field(default=None, repr=False, compare=False)
 
 
 def write_interference_assembly(design, report, path: str | Path, angle: float | None = None,
-                                parts=None) -> AssemblyFile:
+                                parts=None, document: str | Path | None = None) -> AssemblyFile:
     """Write ``assembly.step`` for ``design`` (a :class:`~strainwave.export.design.Design`)
-    and its check ``report`` at WG ``angle`` (rad; default the report's worst angle).
+    and its check ``report`` at WG ``angle`` (rad; default the report's worst angle), and
+    ``assembly.FCStd`` at ``document`` when given (:mod:`strainwave.export.assembly_document`).
 
     ``parts``: the (flexspline, circular spline) :class:`~strainwave.cad.solids.PartSolid`
     the check ran on; without them the circular spline is built again (about 1 s). The FS is
-    deformed by the model the check used (:func:`~strainwave.cad.assembly.
-    deformed_flexspline_solid`, its toothed ring).
+    deformed by the model the check used.
 
     Raises
     ------
@@ -73,9 +72,22 @@ def write_interference_assembly(design, report, path: str | Path, angle: float |
     DesignError
         When a solid cannot be made.
     """
-    from strainwave.cad.assembly import deformed_flexspline_solid, overlap_solids
-
+    from .assembly_document import step_products, write_assembly_document
     from .cad_files import write_assembly_step
+
+    solids = assembly_solids_of(design, report, angle, parts)
+    write_assembly_step(step_products(solids), path, "assembly")
+    if document is not None:
+        write_assembly_document(solids, document, design.name)
+    return AssemblyFile(path=Path(path), angle=solids.angle, overlaps=len(solids.overlaps),
+                        solids=solids)
+
+
+def assembly_solids_of(design, report, angle: float | None = None, parts=None):
+    """The :class:`~strainwave.export.assembly_document.AssemblySolids` of ``design`` and its
+    check ``report`` at WG ``angle`` (rad; default the worst angle); ``parts`` as for
+    :func:`write_interference_assembly`."""
+    from .assembly_document import assembly_solids
 
     theta = report.worst["angle"] if angle is None else float(angle)
     gear = design.gear
@@ -89,15 +101,8 @@ def write_interference_assembly(design, report, path: str | Path, angle: float |
         flank = built_cs_flank(gear, design.solver, design.circular_spline.flank_offset)
         cs_dims = design.circular_spline.resolve(gear, fs_dims)
         circular_spline = build_circular_spline(gear, flank, cs_dims).solid
-    flexspline = deformed_flexspline_solid(report.model, theta, fs_dims.bore_radius,
-                                           fs_dims.face_width)
-    regions = report.overlap_regions(theta)
-    solids = overlap_solids([region.contours for region in regions], report.face_width)
-    products = [(circular_spline, "circular_spline", CS_COLOUR),
-                (flexspline, "flexspline_deformed", FS_COLOUR)]
-    products += [(solid, f"overlap_{i}", OVERLAP_COLOUR) for i, solid in enumerate(solids, 1)]
-    write_assembly_step(products, path, "assembly")
-    return AssemblyFile(path=Path(path), angle=theta, overlaps=len(solids))
+    return assembly_solids(report.model, report.overlap_regions(theta), circular_spline, theta,
+                           fs_dims.bore_radius, fs_dims.face_width, report.face_width)
 
 
 def check_to_dict(report) -> dict:

@@ -6,9 +6,9 @@ Stages, in order (each shown by :class:`~strainwave.export.progress.Progress`):
    region, active CS flank fits, backlash of every tooth, tooth #1 trajectory);
 2. the flexspline and circular-spline solids (the CS from the exact principle's active flank,
    moved by ``circular_spline.flank_offset``);
-3. STEP and STL of both parts;
+3. STEP, STL and BREP of both parts, their mid-face sections as DXF, ``cs_flank_points.csv``;
 4. the interference check over one WG turn (2D sweep, 3D volumes on the part meshes) and its
-   exports, ``interference.csv`` and ``assembly.step``;
+   exports, ``interference.csv``, ``assembly.step`` and ``assembly.FCStd``;
 5. CSV tables, PNG plots, the parts picture;
 6. ``report.json`` and ``report.html``.
 
@@ -40,8 +40,17 @@ FILE_DESCRIPTIONS: dict[str, str] = {
     "circular_spline.step": "circular spline solid (AP214, mm)",
     "flexspline.stl": "flexspline mesh (binary STL, mm)",
     "circular_spline.stl": "circular spline mesh (binary STL, mm)",
+    "flexspline.brep": "flexspline solid, OCCT's own lossless format (FreeCAD, CadQuery)",
+    "circular_spline.brep": "circular spline solid, OCCT's own lossless format",
+    "flexspline_section.dxf": "flexspline mid-face section: exact arcs and lines (mm)",
+    "circular_spline_section.dxf": "circular spline mid-face section: exact arcs and lines "
+                                   "(mm)",
+    "cs_flank_points.csv": "nominal points and unit normals on one CS and one FS flank, with "
+                           "the tolerance each came from",
+    "assembly.FCStd": "FreeCAD document: CS, FS deformed at the worst WG angle, red overlaps, "
+                      "the FS at 12 more WG angles (hidden)",
     "assembly.step": "CS and the FS deformed at the worst WG angle, overlaps as red solids "
-                     "(open in FreeCAD)",
+                     "(FreeCAD: turn STEP compound merge off)",
     "interference.csv": "interference sweep per WG angle: overlap area and volume, smallest "
                         "clearance, worst tooth pair",
     "ctp_exact.csv": "every conjugate point, exact principle (CS frame)",
@@ -159,7 +168,10 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         from strainwave.cad.interference import interference_check
         from strainwave.cad.solids import build_circular_spline, build_flexspline
 
-        from .cad_files import write_step, write_stl
+        from .cad_files import write_brep, write_step, write_stl
+        from .flank_points import write_flank_points_csv
+        from .section_dxf import write_part_sections
+        from .solid_checks import build_topology_checks
         from .interference_files import (check_to_dict, write_interference_assembly,
                                          write_interference_csv)
     fs_dims = design.flexspline.resolve(gear)
@@ -179,15 +191,24 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         with progress.stage(f"meshing and writing {part.name}.stl "
                             f"({tolerance * 1e3:g} um chordal)"):
             write_stl(part.solid, folder / f"{part.name}.stl", tolerance, angular)
+    with progress.stage("writing the BREP files, the section DXF files and "
+                        "cs_flank_points.csv"):
+        for part in parts:
+            write_brep(part.solid, folder / f"{part.name}.brep")
+        write_part_sections(folder, flexspline, circular_spline, fs_dims, cs_dims)
+        write_flank_points_csv(folder / "cs_flank_points.csv", circular_spline.outline.flank,
+                               analysis.flanks["exact"], flexspline.outline.segments[:3],
+                               design.circular_spline.flank_offset)
 
     with progress.stage(f"interference check, {design.check.principle} deformation, "
                         f"{design.check.angles} WG angles") as bar:
         check = interference_check(gear, solver, design.flexspline, design.circular_spline,
                                    design.check, progress=bar, parts=parts,
                                    export_params=design.export)
-    with progress.stage("writing interference.csv and assembly.step"):
+    with progress.stage("writing interference.csv, assembly.step and assembly.FCStd"):
         write_interference_csv(check, folder / "interference.csv")
-        write_interference_assembly(design, check, folder / "assembly.step", parts=parts)
+        assembly = write_interference_assembly(design, check, folder / "assembly.step",
+                                               parts=parts, document=folder / "assembly.FCStd")
 
     with progress.stage("writing the CSV tables"):
         for principle, result in analysis.results.items():
@@ -222,6 +243,7 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         # OCCT computes these on every call: once per part.
         solids = {part.name: {"volume": float(part.solid.volume),
                               "valid": bool(part.solid.is_valid)} for part in parts}
+        topology = build_topology_checks(parts, assembly.solids, cs_dims.bolt_holes)
     for part in parts:
         volume = solids[part.name]["volume"]
         checks.append(Check(f"{part.name}: one valid solid", int(solids[part.name]["valid"]),
@@ -235,6 +257,7 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         checks.append(Check(f"{part.name}: STL volume against the B-rep",
                             abs(mesh["volume_mm3"] / volume - 1.0), 1e-3, "ratio",
                             detail="facets inside the arcs by at most the chordal tolerance"))
+    checks += topology
     depth_um = max(0.0, -float(np.min(check.sweep.min_clearance)) * 1e3)
     checks.append(Check(f"interference: deepest FS/CS overlap over one WG turn "
                         f"({check.principle} deformation, {len(check.sweep.angles)} angles)",

@@ -58,3 +58,68 @@ def reference_build(tmp_path_factory):
     seconds = time.perf_counter() - started
     assert done.returncode == 0, done.stderr[-3000:]
     return out, picture, done, seconds
+
+
+@pytest.fixture(scope="session")
+def interfering_assembly(tmp_path_factory):
+    """The reference gear with CS teeth 5 um too thick (circular_spline.flank_offset =
+    -0.005): its design, parts, a 4-angle check, and assembly.step and assembly.FCStd written
+    at WG 7.5 deg (96 overlap solids): (design, parts, report, AssemblyFile, FCStd path)."""
+    import math
+
+    from strainwave.cad.interference import interference_check
+    from strainwave.cad.params import CheckParams, CircularSplineParams
+    from strainwave.cad.solids import build_parts
+    from strainwave.export.design import Design
+    from strainwave.export.interference_files import write_interference_assembly
+    from strainwave.profiles import SolverParams
+
+    design = Design("thick", REFERENCE_GEAR, SolverParams(),
+                    circular_spline=CircularSplineParams(flank_offset=-0.005),
+                    check=CheckParams(angles=4))
+    parts = build_parts(REFERENCE_GEAR, design.solver, design.flexspline, design.circular_spline)
+    report = interference_check(REFERENCE_GEAR, design.solver, design.flexspline,
+                                design.circular_spline, design.check, volume_angles=1,
+                                parts=parts)
+    folder = tmp_path_factory.mktemp("interfering-assembly")
+    written = write_interference_assembly(design, report, folder / "assembly.step",
+                                          angle=math.radians(7.5), parts=parts,
+                                          document=folder / "assembly.FCStd")
+    return design, parts, report, written, folder / "assembly.FCStd"
+
+
+@pytest.fixture(scope="session")
+def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
+    """ONE FreeCAD GUI session (tests/freecad_gui.py) over the files FreeCAD users open: the
+    reference build's assembly.FCStd (default preferences), assembly.step (STEP compound merge
+    off), both BREP and both part STEP files, and the interfering assembly.FCStd (opened) and
+    assembly.step (read), with screenshots. {task name: the script's result}; fails, not
+    skips, without FreeCAD in CI."""
+    import os
+
+    from freecad_gui import find_freecad, run_freecad
+
+    if find_freecad() is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("freecad or xvfb-run is missing in CI: .ci/run must install freecad "
+                        "and xvfb")
+        pytest.skip("freecad or xvfb-run not found (apt-get install freecad xvfb)")
+    out = reference_build[0]
+    folder = tmp_path_factory.mktemp("freecad-gui")
+    thick = interfering_assembly[4]
+    shot = {"width": 1200, "height": 900}
+    tasks = {
+        "document": {"kind": "document", "path": str(out / "assembly.FCStd"),
+                     "shots": [dict(shot, png=str(folder / "reference.png"))]},
+        "step": {"kind": "step", "path": str(out / "assembly.step"), "compound_merge": False,
+                 "shots": [dict(shot, png=str(folder / "reference_step.png"))]},
+        "interfering": {"kind": "document", "path": str(thick),
+                        "shots": [dict(shot, png=str(folder / "interfering.png"), view="top",
+                                       focus="overlap_1", span_mm=3.0)]},
+    }
+    for name in ("flexspline", "circular_spline"):
+        for suffix in ("brep", "step"):
+            tasks[f"{name}.{suffix}"] = {"kind": "shape", "path": str(out / f"{name}.{suffix}")}
+    tasks["interfering.step"] = {"kind": "shape", "path": str(interfering_assembly[3].path)}
+    results = run_freecad(list(tasks.values()), folder)
+    return dict(zip(tasks, results))

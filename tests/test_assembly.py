@@ -3,51 +3,29 @@ overlap regions of the interference check as red solids."""
 
 from __future__ import annotations
 
-import json
 import math
-import os
 import re
-import shutil
-import subprocess
-import textwrap
 
 import pytest
 
-from strainwave.cad.assembly import deformed_flexspline_solid
-from strainwave.cad.params import CheckParams, CircularSplineParams, FlexsplineParams
+from strainwave.cad.deformed_flexspline import deformed_flexspline_solid
+from strainwave.cad.params import FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR as GEAR
-from strainwave.profiles import SolverParams, deformation_model
+from strainwave.profiles import deformation_model
 
 
 @pytest.fixture(scope="module")
-def checked():
-    """The reference gear with CS teeth 5 um too thick: its parts and a short check."""
-    from strainwave.cad.interference import interference_check
-    from strainwave.cad.outline import active_cs_flank
-    from strainwave.cad.solids import build_circular_spline, build_flexspline
-    from strainwave.export.design import Design
-
-    design = Design("thick", GEAR, SolverParams(),
-                    circular_spline=CircularSplineParams(flank_offset=-0.005),
-                    check=CheckParams(angles=4))
-    fs_dims = design.flexspline.resolve(GEAR)
-    cs_dims = design.circular_spline.resolve(GEAR, fs_dims)
-    flank = active_cs_flank(GEAR).flank.offset(-0.005)
-    parts = (build_flexspline(GEAR, fs_dims), build_circular_spline(GEAR, flank, cs_dims))
-    report = interference_check(GEAR, design.solver, design.flexspline, design.circular_spline,
-                                design.check, volume_angles=1, parts=parts)
+def checked(interfering_assembly):
+    """The reference gear with CS teeth 5 um too thick: its parts and a short check
+    (tests/conftest.py)."""
+    design, parts, report, _, _ = interfering_assembly
     return design, parts, report
 
 
 @pytest.fixture(scope="module")
-def assembly(checked, tmp_path_factory):
-    from strainwave.export.interference_files import write_interference_assembly
-
-    design, parts, report = checked
-    path = tmp_path_factory.mktemp("assembly") / "assembly.step"
-    written = write_interference_assembly(design, report, path, angle=math.radians(7.5),
-                                          parts=parts)
-    return written, report
+def assembly(interfering_assembly):
+    """assembly.step of that check at WG 7.5 deg."""
+    return interfering_assembly[3], interfering_assembly[2]
 
 
 def test_deformed_flexspline_is_one_valid_solid():
@@ -63,8 +41,8 @@ def test_assembly_step_holds_named_coloured_products(assembly):
     """The STEP text itself: one PRODUCT per part and per overlap region, under its name,
     and their colours (overlaps red).
 
-    (FreeCAD 0.20.2's STEP importer with names, Import.open, crashes headless here even on
-    two boxes, so the names are read from the file, and FreeCAD checks the solids below.)
+    (FreeCAD reads this file in the slow test of tests/test_freecad_gui.py; the reference
+    build's assembly.step in its default session.)
     """
     written, report = assembly
     regions = report.overlap_regions(written.angle)
@@ -97,33 +75,3 @@ def test_overlap_solids_are_the_2d_overlaps_over_the_width(checked):
     area = sum(r.area for r in regions)
     assert sum(s.volume for s in solids) == pytest.approx(area * report.face_width, rel=5e-3)
     assert all(s.is_valid for s in solids)
-
-
-_FREECAD_SCRIPT = textwrap.dedent("""
-    import json, os
-    import Part
-    shape = Part.Shape()
-    shape.read(os.environ["SW_STEP"])
-    with open(os.environ["SW_RESULT"], "w") as handle:
-        json.dump({"valid": shape.isValid(), "solids": len(shape.Solids),
-                   "valid_solids": sum(s.isValid() for s in shape.Solids)}, handle)
-""")
-
-
-def test_freecad_opens_the_assembly(assembly, tmp_path):
-    freecad = shutil.which("freecadcmd")
-    if freecad is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("freecadcmd is missing in CI: .ci/run must install freecad-python3")
-        pytest.skip("freecadcmd not found (apt-get install freecad-python3)")
-    written, _ = assembly
-    script, result = tmp_path / "check.py", tmp_path / "result.json"
-    script.write_text(_FREECAD_SCRIPT)
-    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
-    env.update(SW_STEP=str(written.path), SW_RESULT=str(result))
-    done = subprocess.run([freecad, str(script)], capture_output=True, text=True, env=env,
-                          timeout=600, cwd=tmp_path)
-    assert result.exists(), done.stdout[-2000:] + done.stderr[-2000:]
-    solids = 2 + written.overlaps
-    assert json.loads(result.read_text()) == {"valid": True, "solids": solids,
-                                              "valid_solids": solids}

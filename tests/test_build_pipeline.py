@@ -145,7 +145,7 @@ def test_interrupted_and_killed_builds_leave_the_previous_output(built, tmp_path
     # The STL files are left out: OCCT places a few mesh nodes an ulp differently from one
     # process to the next (the interference check snaps them, see cad.mesh_check).
     for name in ("interference.csv", "ctp_exact.csv", "ctp_approximate.csv", "backlash.csv",
-                 "trajectory.csv"):
+                 "trajectory.csv", "cs_flank_points.csv"):
         assert after[name] == before[name], name
 
 

@@ -16,12 +16,7 @@ for B-spline solids it was measured wrong (issue 4).
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import shutil
-import subprocess
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +24,7 @@ import pytest
 from scipy.optimize import brentq
 
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
+from strainwave.cad.topology import sub_shapes
 from strainwave.export.commands.build import PART_FILES
 from strainwave.profiles import REFERENCE_GEAR, DCAProfile
 from strainwave.profiles.analysis import analyze
@@ -45,7 +41,6 @@ from OCP.gp import gp_Dir, gp_Pln, gp_Pnt  # noqa: E402
 from OCP.IFSelect import IFSelect_ReturnStatus  # noqa: E402
 from OCP.STEPControl import STEPControl_Reader  # noqa: E402
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SOLID  # noqa: E402
-from OCP.TopExp import TopExp_Explorer  # noqa: E402
 from OCP.TopoDS import TopoDS  # noqa: E402
 
 GEAR = REFERENCE_GEAR
@@ -89,14 +84,6 @@ def read_step(path: Path):
     assert reader.ReadFile(str(path)) == IFSelect_ReturnStatus.IFSelect_RetDone
     reader.TransferRoots()
     return reader.OneShape()
-
-
-def sub_shapes(shape, kind) -> list:
-    explorer, found = TopExp_Explorer(shape, kind), []
-    while explorer.More():
-        found.append(explorer.Current())
-        explorer.Next()
-    return found
 
 
 @pytest.fixture(scope="module")
@@ -456,39 +443,5 @@ def test_stl_is_watertight_and_its_volume_within_the_tolerance_bound(built, step
     assert 0.1 * tolerance < sagitta <= tolerance
 
 
-# -- FreeCAD, a real client ------------------------------------------------------------------
-
-_FREECAD_SCRIPT = textwrap.dedent("""
-    import json, os
-    import Part
-    report = {}
-    for path in os.environ["SW_STEP_FILES"].split(os.pathsep):
-        shape = Part.Shape()
-        shape.read(path)
-        report[os.path.basename(path)] = {"valid": shape.isValid(), "solids": len(shape.Solids),
-                                          "volume": shape.Volume}
-    with open(os.environ["SW_RESULT"], "w") as handle:
-        json.dump(report, handle)
-""")
-
-
-def test_freecad_opens_both_step_files(built, dims, steps, tmp_path):
-    freecad = shutil.which("freecadcmd")
-    if freecad is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("freecadcmd is missing in CI: .ci/run must install freecad-python3")
-        pytest.skip("freecadcmd not found (apt-get install freecad-python3)")
-    script, result = tmp_path / "check.py", tmp_path / "result.json"
-    script.write_text(_FREECAD_SCRIPT)
-    files = [str(built / "flexspline.step"), str(built / "circular_spline.step")]
-    # FreeCAD embeds the system Python: keep this interpreter's paths out of it.
-    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
-    env.update(SW_STEP_FILES=os.pathsep.join(files), SW_RESULT=str(result))
-    done = subprocess.run([freecad, str(script)], capture_output=True, text=True, env=env,
-                          timeout=300, cwd=tmp_path)
-    assert result.exists(), done.stdout[-2000:] + done.stderr[-2000:]
-    report = json.loads(result.read_text())
-    for name in ("flexspline", "circular_spline"):
-        entry = report[f"{name}.step"]
-        assert entry["valid"] and entry["solids"] == 1
-        assert entry["volume"] == pytest.approx(step_volume(steps[name]), rel=1e-6)
+# FreeCAD reads both STEP files (one valid solid each, volumes equal to the BREP files') in
+# the session of tests/test_freecad_gui.py.

@@ -302,7 +302,8 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
     assert d["mesh_check"]["triangles"]["circular_spline"] > 10_000
     assert d["assembly"]["overlap_solids"] == 0
     assert d["assembly"]["angle_deg"] == pytest.approx(d["worst"]["angle_deg"])
-    assert sorted(p.name for p in out.iterdir()) == ["assembly.step", "interference.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["assembly.FCStd", "assembly.step",
+                                                     "interference.csv"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["deep"]          # no staging left
 
     with (out / "interference.csv").open(newline="") as handle:

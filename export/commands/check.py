@@ -1,9 +1,9 @@
 """``strainwave check``: does the deformed FS collide with the CS anywhere in a WG turn?
 
-With ``--out DIR`` it also writes ``interference.csv`` and ``assembly.step`` into DIR
-(:mod:`strainwave.export.interference_files`), atomically: both are made in a temporary folder
-beside DIR, which is then renamed to DIR (or, when DIR exists, each file is renamed into it),
-so a failed or interrupted run leaves nothing behind.
+With ``--out DIR`` it also writes ``interference.csv``, ``assembly.step`` and
+``assembly.FCStd`` into DIR (:mod:`strainwave.export.interference_files`), atomically: all are
+made in a temporary folder beside DIR, which is then renamed to DIR (or, when DIR exists, each
+file is renamed into it), so a failed or interrupted run leaves nothing behind.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from .common import (InputError, add_design_arguments, check_folder_option, desi
                      read_design)
 
 #: The files ``--out`` writes.
-OUT_FILES = ("interference.csv", "assembly.step")
+OUT_FILES = ("interference.csv", "assembly.step", "assembly.FCStd")
 
 NAME = "check"
 HELP = "interference of the deformed flexspline with the circular spline over a WG turn"
@@ -28,7 +28,7 @@ DESCRIPTION = ("Place every FS tooth by the deformation model at sampled WG angl
                "intersect it with the CS as built (manifold3d): overlap areas, the smallest "
                "clearance per angle, 3D overlap volumes on the meshes of the built parts, and the "
                "verdict against the design's tolerance (check.tolerance, default 0.5 um). With "
-               "--out DIR also interference.csv and assembly.step (FreeCAD).")
+               "--out DIR also interference.csv, assembly.step and assembly.FCStd (FreeCAD).")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,9 +39,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="deformation model that places the FS (default: check.principle)")
     parser.add_argument("--json", action="store_true", help="print one JSON object to stdout")
     parser.add_argument("--out", type=Path, metavar="DIR",
-                        help="also write interference.csv and assembly.step into DIR")
+                        help="also write interference.csv, assembly.step and assembly.FCStd "
+                             "into DIR")
     parser.add_argument("--assembly-angle", type=float, metavar="DEG",
-                        help="WG angle of the FS in assembly.step (default: the worst angle)")
+                        help="WG angle of the FS in assembly.step and assembly.FCStd "
+                             "(default: the worst angle)")
 
 
 def _progress(done: int, total: int) -> None:
@@ -68,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     if args.assembly_angle is not None:
         if args.out is None:
             raise InputError("--assembly-angle: needs --out DIR (it sets the angle of "
-                             "assembly.step)")
+                             "assembly.step and assembly.FCStd)")
         if not math.isfinite(args.assembly_angle):
             raise InputError(f"--assembly-angle {args.assembly_angle}: must be a finite "
                              "angle in degrees")
@@ -127,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _write_outputs(design, report, parts, out: Path, theta: float | None):
-    """interference.csv and assembly.step into ``out``, all or nothing."""
+    """interference.csv, assembly.step and assembly.FCStd into ``out``, all or nothing."""
     from strainwave.profiles import DesignError
 
     from ..interference_files import write_interference_assembly, write_interference_csv
@@ -136,7 +138,8 @@ def _write_outputs(design, report, parts, out: Path, theta: float | None):
         with staged_folder(out) as staging:
             write_interference_csv(report, staging / OUT_FILES[0])
             assembly = write_interference_assembly(design, report, staging / OUT_FILES[1],
-                                                   angle=theta, parts=parts)
+                                                   angle=theta, parts=parts,
+                                                   document=staging / OUT_FILES[2])
     except OSError as err:
         raise InputError(f"cannot write {str(err.filename or out)!r}: "
                          f"{err.strerror or err}") from None

@@ -1,0 +1,156 @@
+"""Run inside the FreeCAD GUI (tests/freecad_gui.py starts it): open files as a user does and
+write what FreeCAD shows as JSON. FreeCAD's own Python, standard library and FreeCAD only.
+
+The job (JSON, path in $SW_FREECAD_JOB) is a list of tasks, done in order in this one session:
+
+* ``{"kind": "document", "path": P, "shots": [...]}``: File > Open of an FCStd file under the
+  preferences the session started with;
+* ``{"kind": "step", "path": P, "compound_merge": false, "shots": [...]}``: File > Import of a
+  STEP file (ImportGui.insert into a new document) with "Enable STEP compound merge" set as
+  given (Mod/Import/hSTEP ReadShapeCompoundMode);
+* ``{"kind": "shape", "path": P}``: Part.read of a BREP or STEP file.
+
+A shot is ``{"png": PATH, "width": W, "height": H, "view": "isometric" | "top",
+"focus": LABEL-PREFIX or null, "span_mm": S}``: the 3D view fitted to everything, or, with a
+focus, looking down on the first object whose label starts with it, S mm across.
+
+For every object: name, label, type, visibility, its view's colours and display mode, and for
+shapes the volume, validity and per solid the shells, the smallest face area and the wire
+counts of the planar faces at the lowest and highest z (issue 17's rules, seen by FreeCAD).
+The script always ends with os._exit (FreeCAD would otherwise stay open).
+"""
+
+import json
+import math
+import os
+import time
+import traceback
+
+
+def _topology(shape):
+    solids = []
+    for solid in shape.Solids:
+        planes = [f for f in solid.Faces if f.Surface.TypeId == "Part::GeomPlane"
+                  and abs(abs(f.Surface.Axis.z) - 1.0) < 1e-9]
+        levels = [f.Surface.Position.z for f in planes]
+        low, high = (min(levels), max(levels)) if levels else (0.0, 0.0)
+        solids.append({
+            "shells": len(solid.Shells), "faces": len(solid.Faces),
+            "smallest_face_area": min(f.Area for f in solid.Faces),
+            "end_face_wires": [[len(f.Wires) for f in planes
+                                if abs(f.Surface.Position.z - z) < 1e-7] for z in (low, high)],
+            "volume": solid.Volume, "valid": solid.isValid()})
+    return solids
+
+
+def _describe(doc):
+    objects = []
+    for obj in doc.Objects:
+        entry = {"name": obj.Name, "label": obj.Label, "type": obj.TypeId}
+        view = obj.ViewObject
+        if view is not None:
+            entry["visible"] = bool(view.Visibility)
+            for prop in ("ShapeColor", "LineColor", "DisplayMode"):
+                if hasattr(view, prop):
+                    value = getattr(view, prop)
+                    entry[prop] = list(value) if isinstance(value, tuple) else value
+            if hasattr(view, "DiffuseColor"):
+                entry["DiffuseColor"] = sorted({tuple(round(c, 4) for c in colour[:3])
+                                                for colour in view.DiffuseColor})
+        if obj.TypeId == "App::Link":
+            entry["linked"] = obj.LinkedObject.Name if obj.LinkedObject else None
+            entry["turn_deg"] = math.degrees(obj.Placement.Rotation.Angle) * (
+                1 if obj.Placement.Rotation.Axis.z >= 0 else -1)
+        if hasattr(obj, "Group"):
+            entry["group"] = [member.Name for member in obj.Group]
+        shape = getattr(obj, "Shape", None)
+        if shape is not None and not shape.isNull() and obj.TypeId != "App::Link":
+            entry["valid"] = shape.isValid()
+            entry["solids"] = _topology(shape)
+        objects.append(entry)
+    return objects
+
+
+def _process():
+    from PySide2 import QtWidgets
+
+    for _ in range(10):
+        QtWidgets.QApplication.processEvents()
+
+
+def _shot(doc, spec):
+    import FreeCADGui as Gui
+
+    gui_doc = Gui.getDocument(doc.Name)
+    Gui.ActiveDocument = gui_doc
+    view = gui_doc.ActiveView
+    _process()
+    if spec.get("view", "isometric") == "top":
+        view.viewTop()
+    else:
+        view.viewIsometric()
+    view.fitAll()
+    focus = spec.get("focus")
+    if focus:
+        target = next(o for o in doc.Objects if o.Label.startswith(focus))
+        box = target.Shape.BoundBox
+        camera = view.getCameraNode()
+        camera.position.setValue(box.Center.x, box.Center.y, box.ZMax + 50.0)
+        camera.height.setValue(float(spec.get("span_mm", 1.0)))
+    _process()
+    view.saveImage(spec["png"], int(spec["width"]), int(spec["height"]), "White")
+    return spec["png"]
+
+
+def _run(job):
+    import FreeCAD as App
+
+    results = []
+    for task in job:
+        kind, path = task["kind"], task["path"]
+        entry = {"kind": kind, "path": path}
+        started = time.perf_counter()
+        try:
+            if kind == "shape":
+                import Part
+
+                shape = Part.read(path)
+                entry.update(valid=shape.isValid(), volume=shape.Volume,
+                             solids=_topology(shape))
+            else:
+                if kind == "document":
+                    doc = App.openDocument(path)
+                else:
+                    import ImportGui
+
+                    App.ParamGet("User parameter:BaseApp/Preferences/Mod/Import/hSTEP").SetBool(
+                        "ReadShapeCompoundMode", bool(task.get("compound_merge", True)))
+                    doc = App.newDocument("step_import")
+                    ImportGui.insert(path, doc.Name)
+                    doc.recompute()
+                _process()
+                entry["objects"] = _describe(doc)
+                entry["shots"] = [_shot(doc, spec) for spec in task.get("shots", [])]
+                App.closeDocument(doc.Name)
+        except Exception:
+            entry["error"] = traceback.format_exc()
+        entry["seconds"] = time.perf_counter() - started
+        results.append(entry)
+    return results
+
+
+def main():
+    with open(os.environ["SW_FREECAD_JOB"], encoding="utf-8") as handle:
+        job = json.load(handle)
+    try:
+        result = {"tasks": _run(job)}
+    except Exception:
+        result = {"error": traceback.format_exc()}
+    with open(os.environ["SW_FREECAD_RESULT"], "w", encoding="utf-8") as handle:
+        json.dump(result, handle)
+
+
+try:
+    main()
+finally:
+    os._exit(0)

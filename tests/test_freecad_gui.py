@@ -1,0 +1,152 @@
+"""The files as FreeCAD 0.20 shows them: the real GUI under Xvfb, one session for all of them
+(tests/conftest.py ``freecad_session``), opened as a user opens them.
+
+* ``assembly.FCStd`` with the default preferences: the named, coloured objects, the hidden
+  group of FS steps, the FS a ring (one shell, annular end faces), a screenshot with CS and FS
+  pixels and, for the interfering design, red ones;
+* ``assembly.step`` with "Enable STEP compound merge" off: the same names and colours, the FS
+  one shell;
+* the BREP files with the volumes of the STEP files, the part STEP files valid (one solid).
+
+The interfering design's own build, its assembly.step in FreeCAD included, is the slow test
+at the end.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from freecad_gui import colour_pixels, find_freecad, run_freecad
+
+CS, FS, RED = (0.6, 0.6, 0.65), (0.2, 0.5, 0.9), (1.0, 0.0, 0.0)
+COLOURS = {"circular_spline": CS, "flexspline": FS, "overlap": RED}
+
+
+def _objects(result) -> dict:
+    assert "error" not in result, result.get("error")
+    return {o["label"]: o for o in result["objects"]}
+
+
+def _colour(entry) -> tuple:
+    return tuple(round(c, 2) for c in entry["ShapeColor"][:3])
+
+
+def _one_clean_ring(entry, end_wires: int = 2) -> None:
+    (solid,) = entry["solids"]
+    assert solid["shells"] == 1
+    assert solid["end_face_wires"] == [[end_wires], [end_wires]]
+    assert solid["smallest_face_area"] > 1e-6
+
+
+def test_document_opens_with_named_coloured_objects(freecad_session):
+    objects = _objects(freecad_session["document"])
+    cs, fs = objects["circular_spline"], objects["flexspline_deformed"]
+    assert (cs["type"], fs["type"]) == ("Part::Feature", "Part::Feature")
+    assert _colour(cs) == CS and cs["DiffuseColor"] == [[0.6, 0.6, 0.651]]
+    assert _colour(fs) == FS and fs["DiffuseColor"] == [[0.2, 0.502, 0.902]]
+    assert cs["visible"] and fs["visible"] and cs["valid"] and fs["valid"]
+    _one_clean_ring(cs)
+    _one_clean_ring(fs)
+    # No overlap in the reference gear: no red object.
+    assert not [label for label in objects if label.startswith("overlap")]
+
+
+def test_document_holds_the_fs_at_twelve_more_wg_angles_hidden(freecad_session):
+    objects = _objects(freecad_session["document"])
+    group = next(o for o in objects.values() if o["type"] == "App::DocumentObjectGroup")
+    assert not group["visible"] and len(group["group"]) == 12
+    steps = [o for o in objects.values() if o["name"] in group["group"]]
+    pitch = 360.0 / 162
+    for k, step in enumerate(sorted(steps, key=lambda o: int(o["name"].rsplit("_", 1)[1])), 1):
+        assert step["type"] == "App::Link" and not step["visible"]
+        assert step["linked"] == "flexspline_deformed"
+        assert step["turn_deg"] == pytest.approx(6 * k * pitch, abs=1e-6)
+        assert _colour(step) == FS
+
+
+def test_document_screenshot_shows_both_parts_and_no_red(freecad_session):
+    (png,) = freecad_session["document"]["shots"]
+    pixels = colour_pixels(png, COLOURS)
+    assert pixels["circular_spline"] > 40_000 and pixels["flexspline"] > 10_000
+    assert pixels["overlap"] < 50          # negative control: nothing red in the reference
+
+
+def test_interfering_document_shows_red_overlap_solids(freecad_session, interfering_assembly):
+    written = interfering_assembly[3]
+    objects = _objects(freecad_session["interfering"])
+    overlaps = [o for label, o in objects.items() if label.startswith("overlap_")]
+    assert len(overlaps) == written.overlaps > 10
+    for entry in overlaps:
+        assert _colour(entry) == RED and entry["valid"]
+        (solid,) = entry["solids"]
+        assert solid["shells"] == 1 and solid["smallest_face_area"] > 1e-6
+    (png,) = freecad_session["interfering"]["shots"]
+    pixels = colour_pixels(png, COLOURS)
+    assert pixels["circular_spline"] > 10_000 and pixels["flexspline"] > 10_000
+    assert pixels["overlap"] > 30
+
+
+def test_step_with_compound_merge_off_keeps_names_colours_and_the_ring(freecad_session):
+    objects = _objects(freecad_session["step"])
+    cs, fs = objects["circular_spline"], objects["flexspline_deformed"]
+    assert _colour(cs) == CS and _colour(fs) == FS
+    _one_clean_ring(cs)
+    _one_clean_ring(fs)            # issue 17: was two shells, a disc with a void
+    (png,) = freecad_session["step"]["shots"]
+    pixels = colour_pixels(png, COLOURS)
+    assert pixels["circular_spline"] > 40_000 and pixels["flexspline"] > 10_000
+
+
+def test_brep_and_step_files_open_with_equal_volumes(freecad_session):
+    """FreeCAD's Part.read: each part file holds one valid solid, and the BREP and STEP
+    volumes agree to 1e-9 (the STEP file's volume is OCCT's here too)."""
+    for name in ("flexspline", "circular_spline"):
+        brep, step = freecad_session[f"{name}.brep"], freecad_session[f"{name}.step"]
+        for entry in (brep, step):
+            assert "error" not in entry, entry.get("error")
+            assert entry["valid"] and len(entry["solids"]) == 1
+            assert entry["solids"][0]["shells"] == 1
+        assert brep["volume"] == pytest.approx(step["volume"], rel=1e-9)
+
+
+def test_interfering_step_reads_as_valid_solids(freecad_session, interfering_assembly):
+    """Part.read of the interfering assembly.step: the CS, the FS and every overlap solid,
+    each valid, the FS one shell."""
+    entry = freecad_session["interfering.step"]
+    assert "error" not in entry, entry.get("error")
+    solids = entry["solids"]
+    assert entry["valid"] and len(solids) == 2 + interfering_assembly[3].overlaps
+    assert all(s["valid"] and s["shells"] == 1 for s in solids)
+
+
+@pytest.mark.slow
+def test_interfering_build_in_freecad(tmp_path):
+    """`strainwave build --set circular_spline.flank_offset=-0.005`, then FreeCAD opens its
+    assembly.FCStd and its assembly.step (compound merge off, 96 overlap solids, 25 MB)."""
+    if find_freecad() is None and os.environ.get("CI") != "true":
+        pytest.skip("freecad or xvfb-run not found (apt-get install freecad xvfb)")
+    out = tmp_path / "thick"
+    done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--set",
+                           "circular_spline.flank_offset=-0.005", "--out", str(out)],
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-2000:]
+    shot = {"width": 900, "height": 900, "view": "top", "focus": "overlap_1", "span_mm": 3.0}
+    results = run_freecad(
+        [{"kind": "document", "path": str(out / "assembly.FCStd"),
+          "shots": [dict(shot, png=str(tmp_path / "document.png"))]},
+         {"kind": "step", "path": str(out / "assembly.step"), "compound_merge": False,
+          "shots": [dict(shot, png=str(tmp_path / "step.png"))]}], tmp_path / "gui",
+        timeout=900)
+    for result in results:
+        objects = _objects(result)
+        overlaps = [o for label, o in objects.items() if label.startswith("overlap_")]
+        assert len(overlaps) > 10 and all(_colour(o) == RED for o in overlaps)
+        assert _colour(objects["flexspline_deformed"]) == FS
+        _one_clean_ring(objects["flexspline_deformed"])
+        (png,) = result["shots"]
+        pixels = colour_pixels(png, COLOURS)
+        assert min(pixels.values()) > 30, pixels
