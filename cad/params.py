@@ -4,42 +4,21 @@ The solids need more than the tooth: how wide, how thick, what shape. These data
 what the design file gives; a field left ``None`` takes a default proportioned to the gear
 (the pitch diameter d = m z1 and the tooth's root distance d_s), resolved by
 :meth:`FlexsplineParams.resolve` and :meth:`CircularSplineParams.resolve` into plain numbers.
-The defaults are common-practice starting points, not a strength design:
+Each key's rule (``follows``), range and note are in :data:`strainwave.profiles.keys.KEYS`
+(and in the file that ``strainwave init`` writes). The defaults are common-practice starting
+points, not a strength design; why these:
 
-==========================  ===================  ============================================
-field                       default              why
-==========================  ===================  ============================================
-flexspline.shape            ``"cup"``            the paper's (and the usual) flexspline
-flexspline.face_width       0.16 d               tooth face width b, b/d ~ 0.15-0.2
-flexspline.wall_thickness   2 d_s                root circle to bore: puts the neutral layer
-                                                 (d_s below the root) in the middle of the rim
-flexspline.cup_length       0.8 d                open tooth end to the outside of the bottom
-flexspline.diaphragm_       wall_thickness       bottom (cup) or flange web (hat) thickness
-thickness
-flexspline.hub_diameter     0.4 d                cup: boss at the centre of the bottom
-flexspline.hub_bore_        0.2 d                cup: bore through the boss
-diameter
-flexspline.hub_length       0.1 d + diaphragm    cup: axial length of the boss (into the cup)
-flexspline.flange_diameter  FS root diameter     hat: outer diameter of the flange
-                            + 0.4 d
-flexspline.flange_width     0.1 d                hat: radial width of the flange rim
-flexspline.flange_thickness 0.1 d + diaphragm    hat: axial thickness of the flange rim
-circular_spline.face_width  the FS face width
-circular_spline.outer_      CS root diameter     a rim of 0.15 d around the tooth spaces
-diameter                    + 0.3 d
-circular_spline.root_       FS tip at the major  space bottom; the FS tip there is at
-radius                      axis + 0.25 m        (FS tip radius + w0), 0.25 m = ISO 53 clearance
-circular_spline.tip_radius  end of the fitted    the conjugate flank is not extended past the
-                            flank (CTP end)      CTP, where it would no longer be conjugate
-circular_spline.bolt_holes  0                    no holes
-circular_spline.bolt_       middle of the rim    (CS root radius + outer radius), as a
-circle_diameter                                  diameter
-circular_spline.bolt_hole_  0.3 x rim width      rim width = outer radius - CS root radius
-diameter
-export.stl_tolerance        0.001 mm (1 um)      absolute chordal deviation of the STL
-export.stl_angular_         5 deg                angle between adjacent facets of one curve
-tolerance
-==========================  ===================  ============================================
+* ``flexspline.face_width`` 0.16 d: the tooth face width b is usually 0.15-0.2 d;
+* ``flexspline.wall_thickness`` 2 d_s (root circle to bore): puts the neutral layer, d_s
+  below the root, in the middle of the rim; the diaphragm (cup bottom or hat web) as thick;
+* the cup's hub and the hat's flange scale with d; ``flexspline.flange_diameter`` is taken
+  from the FS root diameter so that the flange rim stays outside the body;
+* ``circular_spline.root_radius``: the FS tip at the major axis is at FS tip radius + w0;
+  0.25 m beyond it is the ISO 53 bottom clearance;
+* ``circular_spline.tip_radius``: the end of the fitted flank (the CTP's end), because the
+  conjugate flank is not extended past the CTP, where it would no longer be conjugate;
+* ``circular_spline.outer_diameter``: a rim of 0.15 d around the tooth spaces; the bolt
+  circle in the middle of the rim, holes 0.3 x the rim width.
 
 Axial layout of the flexspline (z along the gear axis, mm): the toothed ring spans
 0 <= z <= face_width from the open end; the cup or hat body continues to z = cup_length.
@@ -48,10 +27,13 @@ Axial layout of the flexspline (z along the gear axis, mm): the toothed ring spa
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
-from typing import Literal
+from dataclasses import dataclass
+from typing import ClassVar
 
-from strainwave.profiles import DCAProfile, GearParams, ParameterError
+from strainwave.profiles import DCAProfile, GearParams
+from strainwave.profiles.keys import (FLEXSPLINE_SHAPES, MIN_RIM, ROOT_CLEARANCE_MODULES,
+                                      FlexsplineShape, Principle, check_fields, default,
+                                      key_name, refuse)
 
 __all__ = [
     "FlexsplineShape", "FLEXSPLINE_SHAPES", "FlexsplineParams", "FlexsplineDimensions",
@@ -59,28 +41,6 @@ __all__ = [
     "flexspline_tip_radius",
     "flexspline_root_radius", "MIN_RIM", "ROOT_CLEARANCE_MODULES",
 ]
-
-FlexsplineShape = Literal["cup", "hat", "ring"]
-FLEXSPLINE_SHAPES: tuple[str, ...] = ("cup", "hat", "ring")
-
-#: Bottom clearance as a fraction of the module (ISO 53 basic rack: c = 0.25 m).
-ROOT_CLEARANCE_MODULES = 0.25
-#: Thinnest material (mm) accepted between the CS root circle, the bolt holes and the outside.
-MIN_RIM = 0.1
-
-
-def _check_optional_length(section: str, params: object) -> None:
-    """Every given (not None) length field of ``params`` is a finite number > 0."""
-    for f in fields(params):
-        value = getattr(params, f.name)
-        if f.name in ("shape", "bolt_holes", "flank_offset") or value is None:
-            continue
-        key = f"{section}.{f.name}"
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
-            raise ParameterError(key, value, "must be a finite number", "mm")
-        if value <= 0:
-            raise ParameterError(key, value, "must be > 0", "mm")
 
 
 def flexspline_tip_radius(gear: GearParams) -> float:
@@ -139,7 +99,9 @@ class FlexsplineParams:
     ('cup', 8.0, 0.83)
     """
 
-    shape: FlexsplineShape = "cup"
+    KEY_OWNER: ClassVar[str] = "flexspline"
+
+    shape: FlexsplineShape = default("flexspline.shape")
     face_width: float | None = None
     wall_thickness: float | None = None
     cup_length: float | None = None
@@ -152,10 +114,7 @@ class FlexsplineParams:
     flange_thickness: float | None = None
 
     def __post_init__(self) -> None:
-        if self.shape not in FLEXSPLINE_SHAPES:
-            raise ParameterError("flexspline.shape", self.shape,
-                                 f"is not a valid option, must be one of {list(FLEXSPLINE_SHAPES)}")
-        _check_optional_length("flexspline", self)
+        check_fields(self)
 
     def resolve(self, gear: GearParams) -> FlexsplineDimensions:
         """Fill in the defaults for ``gear`` and check that the part can be made.
@@ -191,45 +150,39 @@ class FlexsplineParams:
 
     @staticmethod
     def _check(dims: FlexsplineDimensions) -> None:
+        def bad(field: str, requirement: str) -> Exception:
+            return refuse(FlexsplineParams, field, requirement, getattr(dims, field))
+
         if dims.bore_radius <= 0:
-            raise ParameterError("flexspline.wall_thickness", dims.wall_thickness,
-                                 f"must be below the FS root radius {dims.root_radius:.6g} mm",
-                                 "mm")
+            raise bad("wall_thickness", f"must be below the FS root radius "
+                                        f"{dims.root_radius:.6g} mm")
         if dims.shape == "ring":
             return
         body = dims.cup_length - dims.face_width
+        between = (f"must lie between diaphragm_thickness = {dims.diaphragm_thickness:.6g} mm "
+                   f"and cup_length - face_width = {body:.6g} mm")
         if dims.cup_length <= dims.face_width + dims.diaphragm_thickness:
-            raise ParameterError(
-                "flexspline.cup_length", dims.cup_length,
-                f"must exceed face_width + diaphragm_thickness = "
-                f"{dims.face_width + dims.diaphragm_thickness:.6g} mm (teeth, then the bottom)",
-                "mm")
+            raise bad("cup_length", f"must exceed face_width + diaphragm_thickness = "
+                                    f"{dims.face_width + dims.diaphragm_thickness:.6g} mm (teeth, "
+                                    "then the bottom)")
         if dims.shape == "cup":
             if dims.hub_diameter >= 2 * dims.bore_radius:
-                raise ParameterError("flexspline.hub_diameter", dims.hub_diameter,
-                                     f"must be below the cup's inner diameter "
-                                     f"{2 * dims.bore_radius:.6g} mm", "mm")
+                raise bad("hub_diameter", f"must be below the cup's inner diameter "
+                                          f"{2 * dims.bore_radius:.6g} mm")
             if dims.hub_bore_diameter >= dims.hub_diameter:
-                raise ParameterError("flexspline.hub_bore_diameter", dims.hub_bore_diameter,
-                                     f"must be below flexspline.hub_diameter = "
-                                     f"{dims.hub_diameter:.6g} mm", "mm")
+                raise bad("hub_bore_diameter",
+                          f"must be below {key_name(FlexsplineParams, 'hub_diameter')} = "
+                          f"{dims.hub_diameter:.6g} mm")
             if not dims.diaphragm_thickness < dims.hub_length < body:
-                raise ParameterError(
-                    "flexspline.hub_length", dims.hub_length,
-                    f"must lie between diaphragm_thickness = {dims.diaphragm_thickness:.6g} mm "
-                    f"and cup_length - face_width = {body:.6g} mm", "mm")
+                raise bad("hub_length", between)
         else:
             outside = dims.root_radius
             if dims.flange_diameter / 2 - dims.flange_width <= outside:
-                raise ParameterError(
-                    "flexspline.flange_diameter", dims.flange_diameter,
-                    f"minus 2 x flange_width must exceed the FS root diameter "
-                    f"{2 * outside:.6g} mm (the flange rim sits outside the body)", "mm")
+                raise bad("flange_diameter", f"minus 2 x flange_width must exceed the FS root "
+                                             f"diameter {2 * outside:.6g} mm (the flange rim "
+                                             "sits outside the body)")
             if not dims.diaphragm_thickness < dims.flange_thickness < body:
-                raise ParameterError(
-                    "flexspline.flange_thickness", dims.flange_thickness,
-                    f"must lie between diaphragm_thickness = {dims.diaphragm_thickness:.6g} mm "
-                    f"and cup_length - face_width = {body:.6g} mm", "mm")
+                raise bad("flange_thickness", between)
 
 
 @dataclass(frozen=True)
@@ -266,32 +219,21 @@ class CircularSplineParams:
     (25.987119, 67.214239, 12)
     """
 
+    KEY_OWNER: ClassVar[str] = "circular_spline"
+
     face_width: float | None = None
     outer_diameter: float | None = None
     root_radius: float | None = None
     tip_radius: float | None = None
-    bolt_holes: int = 0
+    bolt_holes: int = default("circular_spline.bolt_holes")
     bolt_circle_diameter: float | None = None
     bolt_hole_diameter: float | None = None
     #: Normal offset of the synthesised flank (mm): > 0 into the CS material (thinner CS
     #: teeth, more backlash), < 0 into the tooth space (thicker teeth), to test margins.
-    flank_offset: float = 0.0
+    flank_offset: float = default("circular_spline.flank_offset")
 
     def __post_init__(self) -> None:
-        _check_optional_length("circular_spline", self)
-        value = self.flank_offset
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
-            raise ParameterError("circular_spline.flank_offset", value, "must be a finite number",
-                                 "mm")
-        if abs(value) > 0.05:
-            raise ParameterError("circular_spline.flank_offset", value,
-                                 "must lie between -0.05 and 0.05 mm (a margin, not a redesign)",
-                                 "mm")
-        if isinstance(self.bolt_holes, bool) or not isinstance(self.bolt_holes, int) \
-                or self.bolt_holes < 0:
-            raise ParameterError("circular_spline.bolt_holes", self.bolt_holes,
-                                 "must be a whole number >= 0")
+        check_fields(self)
 
     def default_root_radius(self, gear: GearParams) -> float:
         """FS tip radius + w0 (the FS tip at the major axis) + 0.25 m (mm)."""
@@ -314,12 +256,11 @@ class CircularSplineParams:
         outer = float(self.outer_diameter if self.outer_diameter is not None
                       else 2 * root_r + 0.3 * d)
         if outer / 2 <= root_r + MIN_RIM:
-            raise ParameterError(
-                "circular_spline.outer_diameter" if self.outer_diameter is not None
-                else "circular_spline.root_radius",
-                outer if self.outer_diameter is not None else root_r,
-                f"the outer diameter {outer:.6g} mm must exceed the CS root diameter "
-                f"{2 * root_r:.6f} mm by more than {2 * MIN_RIM:g} mm", "mm")
+            given = self.outer_diameter is not None
+            raise refuse(self, "outer_diameter" if given else "root_radius",
+                         f"the outer diameter {outer:.6g} mm must exceed the CS root diameter "
+                         f"{2 * root_r:.6f} mm by more than {2 * MIN_RIM:g} mm",
+                         outer if given else root_r)
         rim = outer / 2 - root_r
         circle = float(self.bolt_circle_diameter if self.bolt_circle_diameter is not None
                        else outer / 2 + root_r)
@@ -328,22 +269,21 @@ class CircularSplineParams:
         n = self.bolt_holes
         if n:
             if self.bolt_circle_diameter is not None:
-                key, shown = "circular_spline.bolt_circle_diameter", circle
+                field, shown = "bolt_circle_diameter", circle
             elif self.bolt_hole_diameter is not None:
-                key, shown = "circular_spline.bolt_hole_diameter", hole
+                field, shown = "bolt_hole_diameter", hole
             else:
-                key, shown = "circular_spline.outer_diameter", outer
+                field, shown = "outer_diameter", outer
             if not (root_r + MIN_RIM < (circle - hole) / 2
                     and (circle + hole) / 2 < outer / 2 - MIN_RIM):
-                raise ParameterError(
-                    key, shown,
-                    f"bolt holes of diameter {hole:.6g} mm on the bolt circle {circle:.6g} mm "
-                    f"must lie between the CS root circle ({2 * root_r:.6f} mm) and the outer "
-                    f"diameter ({outer:.6g} mm) with {MIN_RIM:g} mm of material each side", "mm")
+                raise refuse(self, field,
+                             f"bolt holes of diameter {hole:.6g} mm on the bolt circle "
+                             f"{circle:.6g} mm must lie between the CS root circle "
+                             f"({2 * root_r:.6f} mm) and the outer diameter ({outer:.6g} mm) "
+                             f"with {MIN_RIM:g} mm of material each side", shown)
             if circle * math.sin(math.pi / n) <= hole + MIN_RIM:
-                raise ParameterError("circular_spline.bolt_holes", n,
-                                     f"{n} holes of diameter {hole:.6g} mm do not fit on the "
-                                     f"bolt circle {circle:.6g} mm")
+                raise refuse(self, "bolt_holes", f"{n} holes of diameter {hole:.6g} mm do not "
+                                                 f"fit on the bolt circle {circle:.6g} mm")
         return CircularSplineDimensions(
             face_width=float(self.face_width if self.face_width is not None
                              else flexspline.face_width),
@@ -366,22 +306,14 @@ class CheckParams:
         Deformation model that places the FS teeth.
     """
 
-    angles: int = 720
-    tolerance: float = 5e-4
-    principle: str = "exact"
+    KEY_OWNER: ClassVar[str] = "check"
+
+    angles: int = default("check.angles")
+    tolerance: float = default("check.tolerance")
+    principle: Principle = default("check.principle")
 
     def __post_init__(self) -> None:
-        if isinstance(self.angles, bool) or not isinstance(self.angles, int) \
-                or not 1 <= self.angles <= 100_000:
-            raise ParameterError("check.angles", self.angles,
-                                 "must be a whole number from 1 to 100000")
-        if isinstance(self.tolerance, bool) or not isinstance(self.tolerance, (int, float)) \
-                or not math.isfinite(self.tolerance) or not 0 < self.tolerance <= 0.1:
-            raise ParameterError("check.tolerance", self.tolerance,
-                                 "must lie in (0, 0.1] mm", "mm")
-        if self.principle not in ("exact", "approximate"):
-            raise ParameterError("check.principle", self.principle,
-                                 "is not a valid option, must be one of ['exact', 'approximate']")
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -397,18 +329,10 @@ class ExportParams:
         the chordal tolerance, sets the facet count.
     """
 
-    stl_tolerance: float = 1e-3
-    stl_angular_tolerance: float = math.radians(5.0)
+    KEY_OWNER: ClassVar[str] = "export"
+
+    stl_tolerance: float = default("export.stl_tolerance")
+    stl_angular_tolerance: float = default("export.stl_angular_tolerance_deg")
 
     def __post_init__(self) -> None:
-        for name, unit in (("stl_tolerance", "mm"), ("stl_angular_tolerance", "rad")):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
-                raise ParameterError("export." + name, value, "must be a finite number", unit)
-        if not 1e-5 <= self.stl_tolerance <= 0.1:
-            raise ParameterError("export.stl_tolerance", self.stl_tolerance,
-                                 "must lie between 1e-5 mm and 0.1 mm", "mm")
-        if not math.radians(0.5) <= self.stl_angular_tolerance <= math.radians(45.0):
-            raise ParameterError("export.stl_angular_tolerance", self.stl_angular_tolerance,
-                                 "must lie between 0.5 and 45 deg", "rad")
+        check_fields(self)

@@ -5,51 +5,34 @@ One file describes one gear. Every length is in mm and every angle in degrees (k
 range are refused with a :class:`DesignFileError` that names the key, the value and what is
 allowed. ``--set key=value`` overrides use the same dotted keys.
 
-Sections and keys (defaults from the paper's reference gear, the ``reference`` preset)::
-
-    name = "reference"
-    [gear]            module, flexspline_teeth, circular_spline_teeth
-    [tooth]           addendum, whole_depth, root_distance, convex_radius, convex_shift,
-                      convex_offset, concave_radius, pressure_angle_deg, tangent_length,
-                      concave_shift, concave_offset (the last two optional, instead of
-                      tangent_length)
-    [wave_generator]  deformation_coefficient, law ("ellipse" | "cosine")
-    [solver]          profile_samples, min_segment_samples, angle_grid_points
-    [flexspline]      shape ("cup" | "hat" | "ring"), face_width, wall_thickness, cup_length,
-                      diaphragm_thickness, hub_diameter, hub_bore_diameter, hub_length,
-                      flange_diameter, flange_width, flange_thickness
-    [circular_spline] face_width, outer_diameter, root_radius, tip_radius, bolt_holes,
-                      bolt_circle_diameter, bolt_hole_diameter, flank_offset (mm, > 0 thins
-                      the CS teeth, < 0 thickens them)
-    [check]           angles (over one WG turn), tolerance (mm, interference depth),
-                      principle ("exact" | "approximate")
-    [export]          stl_tolerance (mm), stl_angular_tolerance_deg
-
-The part sections are optional key by key: a key left out takes the default proportioned to
-the gear that :mod:`strainwave.cad.params` documents (so changing the gear rescales them).
-They are checked against the gear when the file is loaded, before anything is solved.
+The sections and keys, their units, ranges, defaults and notes are those of the registry,
+:data:`strainwave.profiles.keys.KEYS`; the one key rule spelled here is that a concave centre
+given in the file replaces the preset's tangent length. A key left out keeps the
+base design's value (the reference preset's); the part keys that follow the gear (``None``
+in the dataclasses) are checked against it when the file is loaded, before anything is
+solved. ``strainwave init NAME.toml`` writes a file with every key, its unit and what is
+allowed (:mod:`strainwave.export.design_template`).
 
 ``name`` (default: the file name without ``.toml``) names the output folder ``out/<name>/``,
-so it must be a plain folder name. ``strainwave init NAME.toml`` writes a file with every key
-above, its unit and what is allowed (:mod:`strainwave.export.design_template`).
+so it must be a plain folder name.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from strainwave.cad.params import (CheckParams, CircularSplineParams, ExportParams,
                                    FlexsplineParams)
 from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
                                  ParameterError, SolverParams, WaveGeneratorParams)
+from strainwave.profiles.keys import KEYS, SECTIONS, keys_of, toml_message
 
 __all__ = ["Design", "DesignFileError", "load_design", "design_from_mapping", "design_to_mapping",
-           "parse_override", "check_name", "preset_design", "PRESET_NAMES", "SCHEMA"]
+           "design_units", "parse_override", "check_name", "preset_design", "PRESET_NAMES",
+           "SCHEMA", "SCHEMA_KEYS"]
 
 PRESET_NAMES = tuple(PRESETS)
 
@@ -75,91 +58,40 @@ class Design:
     export: ExportParams = ExportParams()
 
 
-#: Every key of a design file: section -> key -> (kind, unit), where kind is "length",
-#: "angle", "count", "ratio" or "choice" (what _check_value accepts before the dataclasses
-#: check the range).
+#: The sections that are one ``*Params`` of :class:`Design` each, by attribute.
+_PARTS: dict[str, type] = {"solver": SolverParams, "flexspline": FlexsplineParams,
+                           "circular_spline": CircularSplineParams, "check": CheckParams,
+                           "export": ExportParams}
+#: Where each key owner (``KEY_OWNER``) sits in a Design.
+_OWNERS: dict[str, Callable[[Design], Any]] = {
+    "gear": lambda d: d.gear, "tooth": lambda d: d.gear.tooth,
+    "wave_generator": lambda d: d.gear.wave_generator,
+    **{name: (lambda d, name=name: getattr(d, name)) for name in _PARTS}}
+
+#: Every key of a design file, section -> key -> (kind, unit): a view of the registry.
 SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
-    "gear": {
-        "module": ("length", "mm"),
-        "flexspline_teeth": ("count", ""),
-        "circular_spline_teeth": ("count", ""),
-    },
-    "tooth": {
-        "addendum": ("length", "mm"), "whole_depth": ("length", "mm"),
-        "root_distance": ("length", "mm"), "convex_radius": ("length", "mm"),
-        "convex_shift": ("length", "mm"), "convex_offset": ("length", "mm"),
-        "concave_radius": ("length", "mm"), "pressure_angle_deg": ("angle", "deg"),
-        "tangent_length": ("length", "mm"), "concave_shift": ("length", "mm"),
-        "concave_offset": ("length", "mm"),
-    },
-    "wave_generator": {
-        "deformation_coefficient": ("ratio", ""),
-        "law": ("choice", ""),
-    },
-    "solver": {
-        "profile_samples": ("count", ""),
-        "min_segment_samples": ("count", ""),
-        "angle_grid_points": ("count", ""),
-    },
-    "flexspline": {
-        "shape": ("choice", ""), "face_width": ("length", "mm"),
-        "wall_thickness": ("length", "mm"), "cup_length": ("length", "mm"),
-        "diaphragm_thickness": ("length", "mm"), "hub_diameter": ("length", "mm"),
-        "hub_bore_diameter": ("length", "mm"), "hub_length": ("length", "mm"),
-        "flange_diameter": ("length", "mm"), "flange_width": ("length", "mm"),
-        "flange_thickness": ("length", "mm"),
-    },
-    "circular_spline": {
-        "face_width": ("length", "mm"), "outer_diameter": ("length", "mm"),
-        "root_radius": ("length", "mm"), "tip_radius": ("length", "mm"),
-        "bolt_holes": ("count", ""), "bolt_circle_diameter": ("length", "mm"),
-        "bolt_hole_diameter": ("length", "mm"), "flank_offset": ("length", "mm"),
-    },
-    "check": {
-        "angles": ("count", ""), "tolerance": ("length", "mm"), "principle": ("choice", ""),
-    },
-    "export": {
-        "stl_tolerance": ("length", "mm"),
-        "stl_angular_tolerance_deg": ("angle", "deg"),
-    },
-}
-_OPTIONAL = {"tooth.tangent_length", "tooth.concave_shift", "tooth.concave_offset"}
+    section: {k.name: (k.kind, k.unit) for k in KEYS.values() if k.section == section}
+    for section in SECTIONS}
 #: Every dotted key a design file may hold, e.g. "tooth.convex_radius".
-SCHEMA_KEYS: tuple[str, ...] = tuple(f"{section}.{key}" for section, keys in SCHEMA.items()
-                                     for key in keys)
+SCHEMA_KEYS: tuple[str, ...] = tuple(KEYS)
 
 
 def design_to_mapping(design: Design) -> dict[str, Any]:
-    """The TOML-shaped mapping of a design (degrees, mm)."""
-    g, t, w, s = design.gear, design.gear.tooth, design.gear.wave_generator, design.solver
-    tooth = {
-        "addendum": t.addendum, "whole_depth": t.whole_depth, "root_distance": t.root_distance,
-        "convex_radius": t.convex_radius, "convex_shift": t.convex_shift,
-        "convex_offset": t.convex_offset, "concave_radius": t.concave_radius,
-        # Rounded so that a preset given in whole degrees round-trips bit for bit.
-        "pressure_angle_deg": round(math.degrees(t.pressure_angle), 12),
-    }
-    for key in ("tangent_length", "concave_shift", "concave_offset"):
-        if getattr(t, key) is not None:
-            tooth[key] = getattr(t, key)
-    return {
-        "name": design.name,
-        "gear": {"module": t.module, "flexspline_teeth": g.flexspline_teeth,
-                 "circular_spline_teeth": g.circular_spline_teeth},
-        "tooth": tooth,
-        "wave_generator": {"deformation_coefficient": w.deformation_coefficient, "law": w.law},
-        "solver": dataclasses.asdict(s),
-        # Part keys left to their defaults stay out, so that they follow the gear.
-        "flexspline": {k: v for k, v in dataclasses.asdict(design.flexspline).items()
-                       if v is not None},
-        "circular_spline": {k: v for k, v in dataclasses.asdict(design.circular_spline).items()
-                            if v is not None},
-        "check": dataclasses.asdict(design.check),
-        "export": {"stl_tolerance": design.export.stl_tolerance,
-                   # Rounded as the pressure angle is, so 5 deg round-trips bit for bit.
-                   "stl_angular_tolerance_deg":
-                       round(math.degrees(design.export.stl_angular_tolerance), 12)},
-    }
+    """The TOML-shaped mapping of a design (degrees, mm). Keys left open (``None``: they
+    follow the gear or are derived) stay out."""
+    mapping: dict[str, Any] = {"name": design.name, **{section: {} for section in SECTIONS}}
+    for key in KEYS.values():
+        value = getattr(_OWNERS[key.owner](design), key.field)
+        if value is not None:
+            mapping[key.section][key.name] = key.to_toml(value)
+    return mapping
+
+
+def design_units(mapping: dict[str, Any]) -> dict[str, Any]:
+    """The unit of every value of a :func:`design_to_mapping` result, in its shape ("" for
+    counts, ratios and choices)."""
+    return {section: {name: KEYS[f"{section}.{name}"].unit for name in values}
+            for section, values in mapping.items() if isinstance(values, dict)}
 
 
 def preset_design(name: str) -> Design:
@@ -171,24 +103,6 @@ def _shown(value: Any) -> str:
     """repr of a value for a one-line message, shortened when it is a big table."""
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _check_value(key: str, kind: str, value: Any) -> Any:
-    if kind in ("length", "angle", "ratio"):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise DesignFileError(f"{key} = {value!r}: must be a number"
-                                  + (" (mm)" if kind == "length" else " (deg)" if kind == "angle"
-                                     else ""))
-        if not math.isfinite(value):
-            raise DesignFileError(f"{key} = {value!r}: must be a finite number")
-        return float(value)
-    if kind == "count":
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise DesignFileError(f"{key} = {value!r}: must be a whole number")
-        return value
-    if not isinstance(value, str):
-        raise DesignFileError(f"{key} = {value!r}: must be a string")
-    return value
 
 
 def check_name(value: Any) -> str:
@@ -222,18 +136,17 @@ def design_from_mapping(data: dict[str, Any], base: Design | None = None) -> Des
         if key == "name":
             merged["name"] = check_name(value)
             continue
-        if key not in SCHEMA:
+        if key not in SECTIONS:
             raise DesignFileError(f"{key} = {_shown(value)}: unknown section or key; allowed "
-                                  f"are 'name' and the sections {sorted(SCHEMA)}")
+                                  f"are 'name' and the sections {sorted(SECTIONS)}")
         if not isinstance(value, dict):
             raise DesignFileError(f"{key} = {_shown(value)}: must be a table of keys, the "
                                   f"section [{key}]")
         for sub, sub_value in value.items():
-            full = f"{key}.{sub}"
-            if sub not in SCHEMA[key]:
-                raise DesignFileError(f"{full} = {_shown(sub_value)}: unknown key; allowed in "
-                                      f"[{key}] are {sorted(SCHEMA[key])}")
-            merged[key][sub] = _check_value(full, SCHEMA[key][sub][0], sub_value)
+            if f"{key}.{sub}" not in KEYS:
+                raise DesignFileError(f"{key}.{sub} = {_shown(sub_value)}: unknown key; allowed "
+                                      f"in [{key}] are {sorted(SCHEMA[key])}")
+            merged[key][sub] = _checked(KEYS[f"{key}.{sub}"], sub_value)
     # A given concave centre replaces the derived one unless the file also sets the length.
     tooth_given = data.get("tooth", {})
     if ("concave_shift" in tooth_given or "concave_offset" in tooth_given) \
@@ -242,52 +155,37 @@ def design_from_mapping(data: dict[str, Any], base: Design | None = None) -> Des
     return _build(merged)
 
 
-def _build(m: dict[str, Any]) -> Design:
-    t = m["tooth"]
+def _checked(key, value: Any) -> Any:
+    """A file's value of ``key`` after the one check of a single value (type, finite, range);
+    whole numbers of a length, angle or ratio become floats."""
+    inside = key.to_inside(value)
     try:
-        tooth = DCAParams(
-            module=m["gear"]["module"], addendum=t["addendum"], whole_depth=t["whole_depth"],
-            root_distance=t["root_distance"], convex_radius=t["convex_radius"],
-            convex_shift=t["convex_shift"], convex_offset=t["convex_offset"],
-            concave_radius=t["concave_radius"],
-            pressure_angle=math.radians(t["pressure_angle_deg"]),
-            tangent_length=t.get("tangent_length"), concave_shift=t.get("concave_shift"),
-            concave_offset=t.get("concave_offset"))
-        gear = GearParams(
-            tooth=tooth, flexspline_teeth=m["gear"]["flexspline_teeth"],
-            circular_spline_teeth=m["gear"]["circular_spline_teeth"],
-            wave_generator=WaveGeneratorParams(**m["wave_generator"]))
-        solver = SolverParams(**m["solver"])
-        flexspline = FlexsplineParams(**m["flexspline"])
-        circular_spline = CircularSplineParams(**m["circular_spline"])
-        check = CheckParams(**m["check"])
-        export = ExportParams(
-            stl_tolerance=m["export"]["stl_tolerance"],
-            stl_angular_tolerance=math.radians(m["export"]["stl_angular_tolerance_deg"]))
+        key.check(inside)
+    except ParameterError as err:
+        raise DesignFileError(toml_message(err)) from None
+    return float(value) if key.kind == "angle" else inside
+
+
+def _fields(m: dict[str, Any], owner: str) -> dict[str, Any]:
+    """The keyword arguments of the ``*Params`` that holds ``owner``'s keys, in its units."""
+    return {k.field: k.to_inside(m[k.section][k.name]) for k in keys_of(owner)
+            if k.name in m[k.section]}
+
+
+def _build(m: dict[str, Any]) -> Design:
+    try:
+        gear = GearParams(tooth=DCAParams(**_fields(m, "tooth")),
+                          wave_generator=WaveGeneratorParams(**_fields(m, "wave_generator")),
+                          **_fields(m, "gear"))
+        parts = {name: params(**_fields(m, name)) for name, params in _PARTS.items()}
         # The part dimensions must fit this gear: check them now, before anything is solved
         # or written (the CS tip radius needs the solved flank and is checked at build time).
-        circular_spline.resolve(gear, flexspline.resolve(gear))
+        parts["circular_spline"].resolve(gear, parts["flexspline"].resolve(gear))
     except ParameterError as err:
-        raise DesignFileError(_toml_message(err)) from err
+        raise DesignFileError(toml_message(err)) from err
     except DesignError as err:
         raise DesignFileError(str(err)) from err
-    return Design(name=m["name"], gear=gear, solver=solver, flexspline=flexspline,
-                  circular_spline=circular_spline, check=check, export=export)
-
-
-def _toml_message(err: ParameterError) -> str:
-    """Re-spell a math-layer error with the TOML key (degrees for angles, module in [gear])."""
-    name = err.parameter
-    if name == "tooth.module":
-        name = "gear.module"
-    if err.unit == "rad":
-        name += "_deg"
-        shown = f"{math.degrees(err.value):.9g} deg" if isinstance(err.value, float) else repr(err.value)
-    elif err.unit and isinstance(err.value, (int, float)):
-        shown = f"{err.value:.9g} {err.unit}"
-    else:
-        shown = repr(err.value)
-    return f"{name} = {shown}: {err.requirement}"
+    return Design(name=m["name"], gear=gear, **parts)
 
 
 def parse_override(text: str) -> tuple[str, str, Any]:
@@ -299,12 +197,12 @@ def parse_override(text: str) -> tuple[str, str, Any]:
     section, _, sub = key.partition(".")
     if key == "name":
         return "name", "", raw.strip('"')
-    if section in SCHEMA and sub not in SCHEMA[section]:
+    if section in SECTIONS and key not in KEYS:
         raise DesignFileError(f"--set {key}={raw}: unknown key; allowed in [{section}] are "
                               f"{sorted(SCHEMA[section])}")
-    if section not in SCHEMA:
+    if section not in SECTIONS:
         raise DesignFileError(f"--set {key}={raw}: unknown key; allowed are name and "
-                              f"SECTION.KEY with SECTION one of {sorted(SCHEMA)}")
+                              f"SECTION.KEY with SECTION one of {sorted(SECTIONS)}")
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from strainwave.profiles import ConjugateResult, solve
+from strainwave.profiles import PRINCIPLES, ConjugateResult, solve
 
 
 if TYPE_CHECKING:
@@ -197,7 +197,7 @@ def write_solution_plots(design: "Design", folder: Path, method: str = "kinemati
     from strainwave.profiles import DesignError
     from strainwave.profiles.swept import fit_active_flank
 
-    results = {p: solve(design.gear, p, method, design.solver) for p in ("exact", "approximate")}
+    results = {p: solve(design.gear, p, method, design.solver) for p in PRINCIPLES}
     flanks = {}
     for p, r in results.items():
         try:
@@ -214,7 +214,7 @@ def plot_trajectory(analysis, path: Path) -> Path:
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(16, 6.5), layout="constrained",
                              width_ratios=(1, 1, 1.1))
-    for ax, principle in zip(axes[:2], ("exact", "approximate")):
+    for ax, principle in zip(axes[:2], PRINCIPLES):
         tr = analysis.trajectories[principle]
         curve = analysis.flank_curves[principle]
         cs = curve.points

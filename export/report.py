@@ -16,6 +16,10 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from strainwave.profiles.keys import KEYS
+
+from .design import design_units
+
 __all__ = ["Check", "analysis_checks", "analysis_report", "render_html"]
 
 
@@ -89,6 +93,7 @@ def analysis_report(design_mapping: dict[str, Any], analysis) -> dict[str, Any]:
     meshing.pop("trajectory")                  # per-angle data: CSV
     return {
         "design": design_mapping,
+        "design_units": design_units(design_mapping),
         "units": {"length": "mm", "angle": "deg", "clearance": "um"},
         "solve": solutions,
         "meshing": meshing,
@@ -245,11 +250,12 @@ def render_html(report: dict[str, Any], images: list[tuple[Path, str]],
     design_rows = []
     for section, values in report.get("design", {}).items():
         if isinstance(values, dict):
-            for key, value in values.items():
-                design_rows.append([f"{section}.{key}", value])
+            for name, value in values.items():
+                key = KEYS.get(f"{section}.{name}")
+                design_rows.append([f"{section}.{name}", value, key.unit if key else ""])
         else:
-            design_rows.append([section, values])
-    parts.append(_table(["key (mm, deg)", "value"], design_rows))
+            design_rows.append([section, values, ""])
+    parts.append(_table(["key", "value", "unit"], design_rows))
     for principle, sol in report.get("solve", {}).items():
         parts.append(f"<h2>Conjugate existent domains: {html.escape(principle)} principle</h2>")
         rows = [[d["name"], s["segment"], *(s["s_mm"] or [None, None]),

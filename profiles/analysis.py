@@ -30,6 +30,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .deformation import DeformationModel, to_cs_frame
+from .keys import PRINCIPLES
 from .meshing import kinematic_equation
 from .tooth import SEGMENTS, DCAProfile
 
@@ -290,7 +291,7 @@ def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
 
     started = time.perf_counter()
     solver = solver or SolverParams()
-    principles = ("exact", "approximate")
+    principles = PRINCIPLES
     steps = iter(range(1, 11))
 
     def step(value):

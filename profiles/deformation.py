@@ -39,13 +39,14 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Callable, Literal
+from typing import Callable
 
 import numpy as np
 from scipy.optimize import brentq
 from scipy.special import ellipe
 
 from .errors import DesignError
+from .keys import PRINCIPLES, WAVE_GENERATOR_LAWS, Principle
 from .params import GearParams
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
@@ -58,12 +59,7 @@ __all__ = [
     "deformation_model",
     "to_cs_frame",
     "rotate_to_cs_frame",
-    "Principle",
-    "PRINCIPLES",
 ]
-
-Principle = Literal["exact", "approximate"]
-PRINCIPLES: tuple[str, ...] = ("exact", "approximate")
 
 
 class NeutralCurve:
@@ -87,7 +83,7 @@ class NeutralCurve:
                                      max(neutral_radius - 3 * radial_deformation, 1e-9 * a),
                                      neutral_radius, xtol=1e-15, rtol=4 * np.finfo(float).eps)
         elif law != "cosine":
-            raise DesignError(f"wave_generator.law = {law!r}: must be 'ellipse' or 'cosine'")
+            raise DesignError(f"law = {law!r}: must be one of {list(WAVE_GENERATOR_LAWS)}")
 
     def radius(self, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """rho, d rho/d psi, d^2 rho/d psi^2 at polar angles ``psi`` (rad) from the major axis."""

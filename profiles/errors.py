@@ -8,11 +8,27 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["ParameterError", "DesignError"]
+__all__ = ["ParameterError", "DesignError", "format_value"]
 
 
 class DesignError(ValueError):
     """A design that is valid parameter by parameter but cannot work as a whole."""
+
+
+def format_value(value: object, unit: str) -> str:
+    """A value for a message: numbers with their unit (radians also in degrees), anything
+    else (a string, a bool, None) as its repr.
+
+    Examples
+    --------
+    >>> format_value(0.5, "mm"), format_value(True, "mm"), format_value("0.5", "mm")
+    ('0.5 mm', 'True', "'0.5'")
+    """
+    if not unit or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return repr(value)
+    if unit == "rad":
+        return f"{value:.9g} rad ({math.degrees(value):.9g} deg)"
+    return f"{value:.9g} {unit}"
 
 
 class ParameterError(DesignError):
@@ -38,9 +54,4 @@ class ParameterError(DesignError):
         super().__init__(self._render())
 
     def _render(self) -> str:
-        shown = f"{self.value!r}"
-        if self.unit == "rad" and isinstance(self.value, (int, float)):
-            shown = f"{self.value:.9g} rad ({math.degrees(self.value):.9g} deg)"
-        elif self.unit and isinstance(self.value, (int, float)):
-            shown = f"{self.value:.9g} {self.unit}"
-        return f"{self.parameter} = {shown}: {self.requirement}"
+        return f"{self.parameter} = {format_value(self.value, self.unit)}: {self.requirement}"

@@ -32,11 +32,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import ClassVar
 
 import numpy as np
 
-from .errors import DesignError, ParameterError
+from .keys import (KEYS, MAX_DEFORMATION_SHARE, SOLVER_GRID_LIMIT, WAVE_GENERATOR_LAWS,
+                   WHOLE_DEPTH_MODULES, WaveGeneratorLaw, check_fields, default, key_name,
+                   refuse)
 from .tolerances import DEFAULT_TOLERANCES
 
 __all__ = [
@@ -51,32 +53,12 @@ __all__ = [
     "SOLVER_GRID_LIMIT",
 ]
 
-WaveGeneratorLaw = Literal["ellipse", "cosine"]
-WAVE_GENERATOR_LAWS: tuple[str, ...] = ("ellipse", "cosine")
-
-#: Allowed tooth whole depth h in modules. ISO 53 full depth is 2.25 m and strain wave
-#: gear teeth are shorter (the reference: 1.53 m); outside this band the numbers are a typo
-#: (a depth in the wrong unit, a module of another gear), and the arc checks further down
-#: would blame an innocent key.
-WHOLE_DEPTH_MODULES: tuple[float, float] = (0.5, 2.5)
-#: Allowed FS tooth counts z1. Near 20 the two-lobe wave is out of proportion to the ring
-#: (w0 = m is over 10 % of r_m); above 1000 (ratio 500 at z2 - z1 = 2) nobody makes such a
-#: gear, and the solids (8 edges a tooth) only get slow.
-FLEXSPLINE_TEETH_RANGE: tuple[int, int] = (20, 1000)
-#: Largest profile_samples * angle_grid_points: the solver evaluates the meshing function on
-#: that grid at once (about 25 bytes a point, so 0.5 GiB here).
-SOLVER_GRID_LIMIT = 20_000_000
-
-
-def _require_finite(name: str, value: float, unit: str) -> None:
-    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
-        raise ParameterError(name, value, "must be a finite number", unit)
-
-
-def _require_positive(name: str, value: float, unit: str = "mm") -> None:
-    _require_finite(name, value, unit)
-    if value <= 0:
-        raise ParameterError(name, value, "must be > 0", unit)
+#: Allowed FS tooth counts z1 (the range of the key ``gear.flexspline_teeth``). Near 20 the
+#: two-lobe wave is out of proportion to the ring (w0 = m is over 10 % of r_m); above 1000
+#: (ratio 500 at z2 - z1 = 2) nobody makes such a gear, and the solids (8 edges a tooth)
+#: only get slow.
+FLEXSPLINE_TEETH_RANGE: tuple[int, int] = (KEYS["gear.flexspline_teeth"].bounds.low,
+                                           KEYS["gear.flexspline_teeth"].bounds.high)
 
 
 @dataclass(frozen=True)
@@ -91,6 +73,8 @@ class DCAParams:
     >>> round(REFERENCE_GEAR.tooth.concave_center[0], 6)
     0.82018
     """
+
+    KEY_OWNER: ClassVar[str] = "tooth"
 
     module: float
     addendum: float
@@ -107,101 +91,82 @@ class DCAParams:
     tangency_tolerance: float = field(default=DEFAULT_TOLERANCES.tangency_mm, repr=False)
 
     def __post_init__(self) -> None:
-        p = "tooth."
-        for name in ("module", "addendum", "whole_depth", "root_distance", "convex_radius",
-                     "concave_radius"):
-            _require_positive(p + name, getattr(self, name))
-        for name in ("convex_shift", "convex_offset"):
-            _require_finite(p + name, getattr(self, name), "mm")
-        _require_finite(p + "pressure_angle", self.pressure_angle, "rad")
-        if not 0.0 < self.pressure_angle < math.pi / 2:
-            raise ParameterError(p + "pressure_angle", self.pressure_angle,
-                                 "must be between 0 and 90 deg (exclusive)", "rad")
+        check_fields(self)
         if self.whole_depth <= self.addendum:
-            raise ParameterError(p + "whole_depth", self.whole_depth,
-                                 f"must be larger than tooth.addendum = {self.addendum:.9g} mm", "mm")
+            raise refuse(self, "whole_depth", f"must be larger than {key_name(self, 'addendum')}"
+                                              f" = {self.addendum:.9g} mm")
         low, high = WHOLE_DEPTH_MODULES
         if not low * self.module <= self.whole_depth <= high * self.module:
-            raise ParameterError(
-                p + "whole_depth", self.whole_depth,
-                f"must lie between {low:g} and {high:g} modules ({low * self.module:.6g} to "
-                f"{high * self.module:.6g} mm for the module {self.module:.6g} mm)", "mm")
+            raise refuse(self, "whole_depth",
+                         f"must lie between {low:g} and {high:g} modules ({low * self.module:.6g}"
+                         f" to {high * self.module:.6g} mm for the module {self.module:.6g} mm)")
         sin_a = (self.addendum + self.convex_shift) / self.convex_radius
         if not -1.0 < sin_a <= 1.0:
-            raise ParameterError(
-                p + "convex_shift", self.convex_shift,
-                "(addendum + convex_shift) / convex_radius must lie in (-1, 1] "
-                f"(it is {sin_a:.9g}): the convex arc does not reach the tooth tip", "mm")
+            raise refuse(self, "convex_shift",
+                         "(addendum + convex_shift) / convex_radius must lie in (-1, 1] "
+                         f"(it is {sin_a:.9g}): the convex arc does not reach the tooth tip")
         if math.asin(sin_a) <= self.pressure_angle:
-            raise ParameterError(
-                p + "convex_shift", self.convex_shift,
-                "the convex arc must start above the common tangent: "
-                "asin((addendum + convex_shift) / convex_radius) must exceed the pressure angle "
-                f"({math.degrees(math.asin(sin_a)):.6g} deg <= "
-                f"{math.degrees(self.pressure_angle):.6g} deg)", "mm")
+            raise refuse(self, "convex_shift",
+                         "the convex arc must start above the common tangent: "
+                         "asin((addendum + convex_shift) / convex_radius) must exceed the "
+                         f"pressure angle ({math.degrees(math.asin(sin_a)):.6g} deg <= "
+                         f"{math.degrees(self.pressure_angle):.6g} deg)")
         given = (self.concave_shift is not None, self.concave_offset is not None)
         if given[0] != given[1]:
             # Name the half that was given, with its value: that is what the user typed.
             have, missing = (("concave_shift", "concave_offset") if given[0]
                              else ("concave_offset", "concave_shift"))
-            raise ParameterError(p + have, getattr(self, have),
-                                 f"give tooth.{missing} too: the concave centre needs both "
-                                 "(or neither, with tooth.tangent_length)", "mm")
+            raise refuse(self, have, f"give {key_name(self, missing)} too: the concave centre "
+                                     f"needs both (or neither, with "
+                                     f"{key_name(self, 'tangent_length')})")
         if self.tangent_length is None and not given[0]:
-            raise ParameterError(p + "tangent_length", None,
-                                 "give tooth.tangent_length (the concave centre is then derived) "
-                                 "or both tooth.concave_shift and tooth.concave_offset")
-        if self.tangent_length is not None:
-            _require_positive(p + "tangent_length", self.tangent_length)
+            raise refuse(self, "tangent_length",
+                         f"give {key_name(self, 'tangent_length')} (the concave centre is then "
+                         f"derived) or both {key_name(self, 'concave_shift')} and "
+                         f"{key_name(self, 'concave_offset')}")
         if given[0]:
-            _require_finite(p + "concave_shift", self.concave_shift, "mm")
-            _require_finite(p + "concave_offset", self.concave_offset, "mm")
             self._check_given_concave_centre()
         sin_f = (self.concave_center[1] - self.root_distance) / self.concave_radius
         if not -1.0 < sin_f <= 1.0:
-            raise ParameterError(
-                p + "concave_radius", self.concave_radius,
-                "the concave arc must reach the root line: (concave-centre height - root_distance)"
-                f" / concave_radius must lie in (-1, 1] (it is {sin_f:.9g})", "mm")
+            raise refuse(self, "concave_radius",
+                         "the concave arc must reach the root line: (concave-centre height - "
+                         f"root_distance) / concave_radius must lie in (-1, 1] (it is "
+                         f"{sin_f:.9g})")
         if math.asin(sin_f) <= self.pressure_angle:
-            raise ParameterError(
-                p + "concave_radius", self.concave_radius,
-                "the common tangent ends below the tooth root; shorten tooth.tangent_length or "
-                "raise the concave centre", "mm")
+            raise refuse(self, "concave_radius",
+                         f"the common tangent ends below the tooth root; shorten "
+                         f"{key_name(self, 'tangent_length')} or raise the concave centre")
         tip_half_width = self.convex_center[0] + self.convex_radius * math.sqrt(1 - sin_a**2)
         if tip_half_width <= 0:
-            raise ParameterError(
-                p + "convex_offset", self.convex_offset,
-                f"the tooth tip is pointed (half width {tip_half_width:.6g} mm <= 0); "
-                "reduce tooth.convex_offset", "mm")
+            raise refuse(self, "convex_offset",
+                         f"the tooth tip is pointed (half width {tip_half_width:.6g} mm <= 0); "
+                         f"reduce {key_name(self, 'convex_offset')}")
         root_half_width = self.concave_center[0] - self.concave_radius * math.sqrt(1 - sin_f**2)
         if root_half_width >= math.pi * self.module / 2:
-            raise ParameterError(
-                p + "concave_radius", self.concave_radius,
-                f"the tooth does not fit the pitch: its root half width {root_half_width:.6g} mm "
-                f"must be below half the pitch, pi*module/2 = {math.pi * self.module / 2:.6g} mm",
-                "mm")
+            raise refuse(self, "concave_radius",
+                         f"the tooth does not fit the pitch: its root half width "
+                         f"{root_half_width:.6g} mm must be below half the pitch, pi*module/2 = "
+                         f"{math.pi * self.module / 2:.6g} mm")
 
     def _check_given_concave_centre(self) -> None:
         centre_gap = np.subtract(self.concave_center, self.convex_center)
         normal_gap = float(centre_gap @ self.line_normal)
         miss = normal_gap - (self.convex_radius + self.concave_radius)
         if abs(miss) > self.tangency_tolerance:
-            raise ParameterError(
-                "tooth.concave_offset", self.concave_offset,
-                f"the arcs are not tangent to one common line: the concave arc misses it by "
-                f"{miss * 1e3:.6g} um (allowed {self.tangency_tolerance * 1e3:.3g} um). Give "
-                "tooth.tangent_length instead and the concave centre is derived", "mm")
+            raise refuse(self, "concave_offset",
+                         f"the arcs are not tangent to one common line: the concave arc misses "
+                         f"it by {miss * 1e3:.6g} um (allowed {self.tangency_tolerance * 1e3:.3g}"
+                         f" um). Give {key_name(self, 'tangent_length')} instead and the "
+                         "concave centre is derived")
         length = float(centre_gap @ self.line_direction)
         if length <= 0:
-            raise ParameterError("tooth.concave_shift", self.concave_shift,
-                                 f"the common tangent has length {length:.6g} mm; it must be > 0",
-                                 "mm")
-        if self.tangent_length is not None and abs(length - self.tangent_length) > self.tangency_tolerance:
-            raise ParameterError(
-                "tooth.tangent_length", self.tangent_length,
-                f"disagrees with the given concave centre, which makes it {length:.9g} mm; "
-                "give one or the other", "mm")
+            raise refuse(self, "concave_shift",
+                         f"the common tangent has length {length:.6g} mm; it must be > 0")
+        if self.tangent_length is not None \
+                and abs(length - self.tangent_length) > self.tangency_tolerance:
+            raise refuse(self, "tangent_length",
+                         f"disagrees with the given concave centre, which makes it "
+                         f"{length:.9g} mm; give one or the other")
 
     # Derived geometry (tooth frame: origin on the neutral layer, Y along the tooth axis).
     @property
@@ -266,19 +231,13 @@ class WaveGeneratorParams:
     displacement w0*cos(2*phi1), which stretches the neutral layer slightly.
     """
 
-    deformation_coefficient: float = 1.0
-    law: WaveGeneratorLaw = "ellipse"
+    KEY_OWNER: ClassVar[str] = "wave_generator"
+
+    deformation_coefficient: float = default("wave_generator.deformation_coefficient")
+    law: WaveGeneratorLaw = default("wave_generator.law")
 
     def __post_init__(self) -> None:
-        _require_finite("wave_generator.deformation_coefficient", self.deformation_coefficient, "")
-        if self.deformation_coefficient <= 0:
-            raise ParameterError("wave_generator.deformation_coefficient",
-                                 self.deformation_coefficient,
-                                 "must be > 0 (zero deformation is a rigid ring: no strain wave "
-                                 "gearing, no conjugate action)")
-        if self.law not in WAVE_GENERATOR_LAWS:
-            raise ParameterError("wave_generator.law", self.law,
-                                 f"is not a valid option, must be one of {list(WAVE_GENERATOR_LAWS)}")
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -292,44 +251,43 @@ class GearParams:
     (80.0, 24.69)
     """
 
+    KEY_OWNER: ClassVar[str] = "gear"
+
     tooth: DCAParams
     flexspline_teeth: int
     circular_spline_teeth: int
     wave_generator: WaveGeneratorParams = field(default_factory=WaveGeneratorParams)
 
     def __post_init__(self) -> None:
+        check_fields(self)
         z1, z2 = self.flexspline_teeth, self.circular_spline_teeth
-        for name, z in (("gear.flexspline_teeth", z1), ("gear.circular_spline_teeth", z2)):
-            if not isinstance(z, (int, np.integer)) or isinstance(z, bool):
-                raise ParameterError(name, z, "must be a whole number")
-        low, high = FLEXSPLINE_TEETH_RANGE
-        if not low <= z1 <= high:
-            raise ParameterError("gear.flexspline_teeth", z1, f"must be from {low} to {high}")
+        z1_key = key_name(self, "flexspline_teeth")
         if z2 <= z1:
-            raise ParameterError("gear.circular_spline_teeth", z2,
-                                 f"must exceed gear.flexspline_teeth = {z1} (CS fixed, FS output: "
-                                 "the CS has more teeth)")
+            raise refuse(self, "circular_spline_teeth",
+                         f"must exceed {z1_key} = {z1} (CS fixed, FS output: the CS has more "
+                         "teeth)")
         if (z2 - z1) % 2:
-            raise ParameterError("gear.circular_spline_teeth", z2,
-                                 f"z2 - z1 = {z2 - z1} must be a positive even number for a "
-                                 "two-lobe wave generator")
+            raise refuse(self, "circular_spline_teeth",
+                         f"z2 - z1 = {z2 - z1} must be a positive even number for a two-lobe "
+                         "wave generator")
         if self.neutral_radius <= 0:
-            raise DesignError(f"gear.flexspline_teeth = {z1}: the neutral-layer radius "
-                              f"m*z1/2 - (h - h_a + d_s) = {self.neutral_radius:.6g} mm must be > 0")
-        if self.radial_deformation >= 0.1 * self.neutral_radius:
-            raise ParameterError("wave_generator.deformation_coefficient",
-                                 self.wave_generator.deformation_coefficient,
-                                 f"gives w0 = {self.radial_deformation:.6g} mm; it must stay below "
-                                 f"10 % of the neutral radius ({self.neutral_radius:.6g} mm)")
+            raise refuse(self, "flexspline_teeth",
+                         f"the neutral-layer radius m*z1/2 - (h - h_a + d_s) = "
+                         f"{self.neutral_radius:.6g} mm must be > 0")
+        if self.radial_deformation >= MAX_DEFORMATION_SHARE * self.neutral_radius:
+            raise refuse(self.wave_generator, "deformation_coefficient",
+                         f"gives w0 = {self.radial_deformation:.6g} mm; it must stay below "
+                         f"{MAX_DEFORMATION_SHARE:.0%} of the neutral radius "
+                         f"({self.neutral_radius:.6g} mm)")
         t = self.tooth
         sin_f = (t.concave_center[1] - t.root_distance) / t.concave_radius
         root_half_width = t.concave_center[0] - t.concave_radius * math.sqrt(1 - sin_f**2)
         root_radius = self.neutral_radius + t.root_distance
         if math.atan2(root_half_width, root_radius) >= math.pi / z1:
-            raise ParameterError(
-                "gear.flexspline_teeth", z1,
-                f"the teeth overlap their neighbours at the root: half width {root_half_width:.6g}"
-                f" mm at the root radius {root_radius:.6g} mm exceeds half the tooth pitch")
+            raise refuse(self, "flexspline_teeth",
+                         f"the teeth overlap their neighbours at the root: half width "
+                         f"{root_half_width:.6g} mm at the root radius {root_radius:.6g} mm "
+                         "exceeds half the tooth pitch")
 
     @property
     def module(self) -> float:
@@ -374,21 +332,19 @@ class SolverParams:
         (1441: every 0.125 deg; the reference gear's closest two roots are 6 deg apart).
     """
 
-    profile_samples: int = 1200
-    min_segment_samples: int = 100
-    angle_grid_points: int = 1441
+    KEY_OWNER: ClassVar[str] = "solver"
+
+    profile_samples: int = default("solver.profile_samples")
+    min_segment_samples: int = default("solver.min_segment_samples")
+    angle_grid_points: int = default("solver.angle_grid_points")
 
     def __post_init__(self) -> None:
-        for name, low in (("profile_samples", 30), ("min_segment_samples", 10),
-                          ("angle_grid_points", 181)):
-            value = getattr(self, name)
-            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < low:
-                raise ParameterError("solver." + name, value, f"must be a whole number >= {low}")
+        check_fields(self)
         if 3 * self.min_segment_samples > self.profile_samples:
-            raise ParameterError("solver.profile_samples", self.profile_samples,
-                                 "must be at least 3 * solver.min_segment_samples")
+            raise refuse(self, "profile_samples",
+                         f"must be at least 3 * {key_name(self, 'min_segment_samples')}")
         if self.profile_samples * self.angle_grid_points > SOLVER_GRID_LIMIT:
-            raise ParameterError(
-                "solver.profile_samples", self.profile_samples,
-                f"times solver.angle_grid_points = {self.angle_grid_points} must not exceed "
-                f"{SOLVER_GRID_LIMIT:,} (the solver holds that grid in memory at once)")
+            raise refuse(self, "profile_samples",
+                         f"times {key_name(self, 'angle_grid_points')} = "
+                         f"{self.angle_grid_points} must not exceed {SOLVER_GRID_LIMIT:,} (the "
+                         "solver holds that grid in memory at once)")

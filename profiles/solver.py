@@ -23,8 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .deformation import (DeformationModel, Kinematics, Principle, deformation_model,
-                          rotate_to_cs_frame, to_cs_frame)
+from .deformation import (DeformationModel, Kinematics, deformation_model, rotate_to_cs_frame,
+                          to_cs_frame)
+from .keys import Principle
 from .meshing import Method, meshing_equation
 from .params import GearParams, SolverParams
 from .tolerances import DEFAULT_TOLERANCES, Tolerances

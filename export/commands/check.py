@@ -15,6 +15,8 @@ import math
 import sys
 from pathlib import Path
 
+from strainwave.profiles import KEYS, PRINCIPLES, ParameterError
+
 from ..staging import staged_folder, target_problem
 from .common import (InputError, add_design_arguments, check_folder_option, design_error,
                      read_design)
@@ -27,7 +29,8 @@ HELP = "interference of the deformed flexspline with the circular spline over a 
 DESCRIPTION = ("Place every FS tooth by the deformation model at sampled WG angles and "
                "intersect it with the CS as built (manifold3d): overlap areas, the smallest "
                "clearance per angle, 3D overlap volumes on the meshes of the built parts, and the "
-               "verdict against the design's tolerance (check.tolerance, default 0.5 um). With "
+               f"verdict against the design's tolerance (check.tolerance, default "
+               f"{KEYS['check.tolerance'].default * 1e3:g} um). With "
                "--out DIR also interference.csv and assembly.step (FreeCAD).")
 
 
@@ -35,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_design_arguments(parser)
     parser.add_argument("--angles", type=int, metavar="N",
                         help="WG angles over one turn (default: the design's check.angles)")
-    parser.add_argument("--principle", choices=("exact", "approximate"),
+    parser.add_argument("--principle", choices=PRINCIPLES,
                         help="deformation model that places the FS (default: check.principle)")
     parser.add_argument("--json", action="store_true", help="print one JSON object to stdout")
     parser.add_argument("--out", type=Path, metavar="DIR",
@@ -63,8 +66,11 @@ def run(args: argparse.Namespace) -> int:
     from strainwave.profiles import DesignError
 
     design = read_design(args)
-    if args.angles is not None and not 1 <= args.angles <= 100_000:
-        raise InputError(f"--angles {args.angles}: must be a whole number from 1 to 100000")
+    if args.angles is not None:
+        try:
+            KEYS["check.angles"].check(args.angles)
+        except ParameterError as err:
+            raise InputError(f"--angles {args.angles}: {err.requirement}") from None
     if args.assembly_angle is not None:
         if args.out is None:
             raise InputError("--assembly-angle: needs --out DIR (it sets the angle of "

@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+from strainwave.profiles import METHODS, PRINCIPLES
+
 from .common import add_design_arguments, check_folder_option, read_design
 
 NAME = "solve"
@@ -18,8 +20,8 @@ DESCRIPTION = ("Solve the exact or approximate conjugate principle of a design (
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_design_arguments(parser)
-    parser.add_argument("--principle", choices=("exact", "approximate"), default="exact")
-    parser.add_argument("--method", choices=("kinematic", "envelope"), default="kinematic")
+    parser.add_argument("--principle", choices=PRINCIPLES, default=PRINCIPLES[0])
+    parser.add_argument("--method", choices=METHODS, default=METHODS[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object to stdout")
     parser.add_argument("--plots", type=Path, metavar="DIR",
                         help="also write ced.png and ctp.png (both principles) into DIR")
