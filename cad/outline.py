@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from strainwave.profiles import (ConjugateResult, DCAProfile, DesignError, GearParams,
-                                 ParameterError, SolverParams, solve)
+from strainwave.profiles import (ConjugateResult, ConjugationError, DCAProfile, DesignError,
+                                 GearParams, ParameterError, SolverParams, solve)
 from strainwave.profiles.fitting import CSFlank
 from strainwave.profiles.swept import fit_active_flank
 
@@ -255,7 +255,7 @@ def active_cs_flank(gear: GearParams, solver: SolverParams | None = None) -> Act
     """
     result = solve(gear, "exact", "kinematic", solver or SolverParams())
     if not result.success:
-        raise DesignError(f"the conjugate solution failed: {result.message}")
+        raise ConjugationError(f"the conjugate solution failed: {result.message}")
     fit = fit_active_flank(result)
     return ActiveFlank(result=result, flank=fit.flank, concave_points=fit.concave_points,
                        convex_points=fit.convex_points)

@@ -6,7 +6,7 @@ No CAD kernel is imported here, ever: the solids live in :mod:`strainwave.cad`.
 from .deformation import (ApproximateDeformation, DeformationModel, ExactDeformation,
                           Kinematics, NeutralCurve, deformation_model, rotate_to_cs_frame,
                           to_cs_frame)
-from .errors import DesignError, ParameterError
+from .errors import ConjugationError, DesignError, ParameterError
 from .keys import KEYS, PRINCIPLES, Principle
 from .meshing import METHODS, Method, envelope_equation, kinematic_equation, meshing_equation
 from .params import (WAVE_GENERATOR_LAWS, DCAParams, GearParams, SolverParams,
@@ -17,7 +17,7 @@ from .tolerances import DEFAULT_TOLERANCES, Tolerances
 from .tooth import SEGMENTS, DCAProfile, ProfileSample, Segment
 
 __all__ = [
-    "ApproximateDeformation", "ConjugateResult", "CTPPiece", "DCAParams",
+    "ApproximateDeformation", "ConjugateResult", "ConjugationError", "CTPPiece", "DCAParams",
     "DCAProfile", "DEFAULT_TOLERANCES", "DOMAINS", "DeformationModel", "DesignError", "DomainResult",
     "ExactDeformation", "GearParams", "KEYS", "Kinematics", "METHODS", "Method", "NeutralCurve",
     "PRESETS", "PRINCIPLES", "ParameterError", "Principle", "ProfileSample", "REFERENCE_GEAR",

@@ -8,11 +8,19 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["ParameterError", "DesignError", "format_value"]
+__all__ = ["ParameterError", "DesignError", "ConjugationError", "format_value"]
 
 
 class DesignError(ValueError):
     """A design that is valid parameter by parameter but cannot work as a whole."""
+
+
+class ConjugationError(DesignError):
+    """The conjugate CS flank cannot be made: the design is not dual conjugate (the solver
+    finds no conjugate position for some flank points, a CTP piece that a CS arc is fitted to
+    is missing) or the two fitted arcs have no common tangent. What decides it are the design
+    keys marked ``conjugation`` in :data:`strainwave.profiles.keys.KEYS` (the tooth, the
+    tooth counts, the wave generator), so a command that refuses the design names those."""
 
 
 def format_value(value: object, unit: str) -> str:

@@ -22,7 +22,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import least_squares
 
-from .errors import DesignError
+from .errors import ConjugationError, DesignError
 from .solver import ConjugateResult
 
 __all__ = ["CircleFit", "fit_circle", "CSFlank", "synthesize_cs_flank", "polyline_deviation",
@@ -180,7 +180,7 @@ def synthesize_cs_flank(result: ConjugateResult,
 
     Raises
     ------
-    DesignError
+    ConjugationError
         When a piece has fewer than 3 points or the two fitted circles overlap so that no
         common tangent exists.
     """
@@ -190,14 +190,14 @@ def synthesize_cs_flank(result: ConjugateResult,
         concave_ctp, convex_ctp = concave_ctp[keep(concave_ctp)], convex_ctp[keep(convex_ctp)]
     for name, pts in (("CED-1 convex", concave_ctp), ("CED-2 convex", convex_ctp)):
         if len(pts) < 3:
-            raise DesignError(f"the {name} CTP piece has {len(pts)} points: the CS flank "
+            raise ConjugationError(f"the {name} CTP piece has {len(pts)} points: the CS flank "
                               "cannot be fitted (no dual conjugation on the convex arc)")
     concave, convex = fit_circle(concave_ctp), fit_circle(convex_ctp)
     gap = concave.center - convex.center
     distance = float(np.hypot(*gap))
     radii = concave.radius + convex.radius
     if distance <= radii:
-        raise DesignError(
+        raise ConjugationError(
             f"the fitted CS arcs overlap (centre distance {distance:.6f} mm <= radius sum "
             f"{radii:.6f} mm): they have no common tangent")
     # Line normal n (pointing into the tooth space): n . (C_concave - C_convex) = R1 + R2,

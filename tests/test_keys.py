@@ -1,6 +1,6 @@
 """The key registry (strainwave.profiles.keys): every key is held by a dataclass field, the
 dataclasses enforce every registered range and choice (just outside refused, naming the key;
-the closed ends accepted), and errors are worded in the design file's terms."""
+the registry's own defaults accepted), and a refusal names the keys that really decide it."""
 
 from __future__ import annotations
 
@@ -10,8 +10,10 @@ import math
 import pytest
 
 from strainwave.cad.params import CheckParams, CircularSplineParams, ExportParams, FlexsplineParams
-from strainwave.export.design import DesignFileError, design_from_mapping
-from strainwave.profiles import REFERENCE_GEAR, ParameterError, SolverParams
+from strainwave.export.commands.common import design_error
+from strainwave.export.design import DesignFileError, design_from_mapping, preset_design
+from strainwave.profiles import (REFERENCE_GEAR, ConjugationError, DesignError, ParameterError,
+                                 SolverParams)
 from strainwave.profiles.keys import KEYS, key_for_parameter, toml_message
 
 #: A valid instance of each key owner.
@@ -93,3 +95,31 @@ def test_angles_are_degrees_in_the_file_and_radians_inside():
         dataclasses.replace(REFERENCE_GEAR.tooth, module=-1.0)
     assert info.value.parameter == "tooth.module"
     assert toml_message(info.value).startswith("gear.module = -1 mm: must be > 0")
+
+
+# --------------------------------------------------------------------------------------------
+# A refusal names the keys that decide it (issue 11, point 5)
+
+DESIGN = preset_design("reference")
+DECIDING = [k.dotted for k in KEYS.values() if k.conjugation]
+
+
+def test_a_conjugation_refusal_names_the_deciding_keys_with_their_values():
+    message = str(design_error(DESIGN, "built", ConjugationError("the CED-2 convex CTP piece "
+                                                                 "has 0 points")))
+    assert "the [tooth] keys" in message
+    for dotted in DECIDING:
+        if not dotted.startswith("tooth."):
+            assert dotted in message, dotted
+    assert "gear.module = 0.3175 mm" in message and "wave_generator.law = 'ellipse'" in message
+    assert "flexspline." not in message and "solver." not in message and "check." not in message
+
+
+def test_other_refusals_name_no_key_that_did_not_decide_them():
+    """The negative control: a kernel failure is not blamed on the gear's keys."""
+    message = str(design_error(DESIGN, "built", DesignError("the toothed section does not "
+                                                            "close into one wire")))
+    assert not any(dotted in message for dotted in KEYS), message
+    err = ParameterError("circular_spline.root_radius", 20.0, "must exceed the FS tip", "mm")
+    message = str(design_error(DESIGN, "built", err))
+    assert message.endswith("circular_spline.root_radius = 20 mm: must exceed the FS tip")

@@ -47,9 +47,10 @@ import pytest
 from hypothesis import HealthCheck, Phase, assume, given, seed, settings
 from hypothesis import strategies as st
 
-from strainwave.export.design import SCHEMA_KEYS
+from strainwave.export.commands.common import design_error
+from strainwave.export.design import SCHEMA_KEYS, preset_design
 from strainwave.export.pipeline import FILE_DESCRIPTIONS
-from strainwave.profiles import REFERENCE_GEAR
+from strainwave.profiles import REFERENCE_GEAR, ConjugationError, DesignError
 
 REF = REFERENCE_GEAR.tooth
 TIMEOUT_S = 300
@@ -190,6 +191,23 @@ def _check_refusal(stderr: str, design_file: Path, workdir: Path, seconds: float
     assert sorted(p.name for p in workdir.iterdir()) == ["design.toml"], \
         f"a refused build left {sorted(p.name for p in workdir.iterdir())}"
     return Outcome("refused", seconds, message=message)
+
+
+def test_the_refusal_check_can_fail(tmp_path):
+    """Negative control of _check_refusal: a refusal that names no design key fails it.
+    design_error once appended gear.module to every refusal, so it could not fail; now it
+    names keys only for a refusal that they decide (a conjugation failure)."""
+    design_file = tmp_path / "design.toml"
+    design_file.write_text("", encoding="utf-8")
+    reference = preset_design("reference")
+    unkeyed = design_error(reference, "built", DesignError("the toothed section does not close "
+                                                           "into one wire"))
+    with pytest.raises(AssertionError, match="names no design key"):
+        _check_refusal(f"strainwave: error: {unkeyed}\n", design_file, tmp_path, 0.0)
+    keyed = design_error(reference, "built", ConjugationError("the CED-2 convex CTP piece has 0 "
+                                                              "points"))
+    assert _check_refusal(f"strainwave: error: {keyed}\n", design_file, tmp_path,
+                          0.0).kind == "refused"
 
 
 def _check_build(out: Path, angles: int, seconds: float) -> Outcome:

@@ -58,18 +58,18 @@ def _validate(design) -> None:
     principles (the exact one is built, the approximate one is analysed beside it) and the
     part dimensions against the flank."""
     from strainwave.cad.outline import built_cs_flank, circular_spline_outline
-    from strainwave.profiles import DesignError, solve
+    from strainwave.profiles import ConjugationError, solve
     from strainwave.profiles.swept import fit_active_flank
 
     flank = built_cs_flank(design.gear, design.solver, design.circular_spline.flank_offset)
     approximate = solve(design.gear, "approximate", "kinematic", design.solver)
     try:
         if not approximate.success:
-            raise DesignError(f"the conjugate solution failed: {approximate.message}")
+            raise ConjugationError(f"the conjugate solution failed: {approximate.message}")
         fit_active_flank(approximate)
-    except DesignError as err:
-        raise DesignError(f"the approximate principle (analysed beside the exact one in every "
-                          f"build): {err}") from None
+    except ConjugationError as err:
+        raise ConjugationError(f"the approximate principle (analysed beside the exact one in "
+                               f"every build): {err}") from None
     fs_dims = design.flexspline.resolve(design.gear)
     cs_dims = design.circular_spline.resolve(design.gear, fs_dims)
     circular_spline_outline(design.gear, flank, cs_dims)

@@ -11,7 +11,8 @@ if TYPE_CHECKING:
     from ..design import Design
 
 __all__ = ["InputError", "fail", "add_design_arguments", "read_design", "check_folder_option",
-           "design_error", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED", "EXIT_INTERRUPTED"]
+           "design_error", "conjugation_keys", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED",
+           "EXIT_INTERRUPTED"]
 
 #: Exit codes of every command, for scripts and CI pipelines.
 EXIT_OK = 0
@@ -62,16 +63,37 @@ def check_folder_option(option: str, folder: Path | None) -> None:
 
 def design_error(design: "Design", doing: str, err: Exception) -> InputError:
     """The InputError for a design that passed the file checks but cannot be solved, fitted or
-    built. Messages from the solver speak of CTP pieces and roots, not of keys: name the keys
-    that decide conjugation, so the user knows what to change."""
-    from ..design import SCHEMA_KEYS
+    built. A key's error is worded as the design file spells the key. A refusal for lack of
+    dual conjugation speaks of CTP pieces and roots, not of keys: it names the keys that
+    decide conjugation (those marked so in the registry), with their values, so that the user
+    knows what to change. Any other error is shown as it is: it names a key only when one
+    decided it."""
+    from strainwave.profiles import ConjugationError, ParameterError
+    from strainwave.profiles.keys import toml_message
 
-    message = f"design {design.name!r} cannot be {doing}: {err}"
-    if not any(key in message for key in SCHEMA_KEYS):
-        gear, wg = design.gear, design.gear.wave_generator
-        message += (f" (conjugation is set by the [tooth] keys with gear.module = "
-                    f"{gear.module:g} mm, gear.flexspline_teeth = {gear.flexspline_teeth}, "
-                    f"gear.circular_spline_teeth = {gear.circular_spline_teeth}, "
-                    f"wave_generator.deformation_coefficient = {wg.deformation_coefficient:g},"
-                    f" wave_generator.law = {wg.law!r}; change these)")
+    detail = toml_message(err) if isinstance(err, ParameterError) else str(err)
+    message = f"design {design.name!r} cannot be {doing}: {detail}"
+    if isinstance(err, ConjugationError):
+        message += f" (conjugation is set by {conjugation_keys(design)}; change these)"
     return InputError(message)
+
+
+def conjugation_keys(design: "Design") -> str:
+    """The keys that decide conjugation, in words: a section of more than three such keys
+    (the tooth) by its name, the others one by one with their values, e.g. "the [tooth] keys
+    with gear.module = 0.3175 mm, ..."."""
+    from strainwave.profiles.errors import format_value
+    from strainwave.profiles.keys import KEYS
+
+    from ..design import design_to_mapping
+
+    mapping = design_to_mapping(design)
+    deciding = [k for k in KEYS.values() if k.conjugation]
+    sections = [s for s in dict.fromkeys(k.section for k in deciding)
+                if sum(k.section == s for k in deciding) > 3
+                and all(k.conjugation for k in KEYS.values() if k.section == s)]
+    named = [f"{k.dotted} = {format_value(mapping[k.section][k.name], k.unit)}"
+             for k in deciding if k.section not in sections
+             and k.name in mapping[k.section]]
+    return (" and ".join(f"the [{s}] keys" for s in sections)
+            + (" with " if sections and named else "") + ", ".join(named))
