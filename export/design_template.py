@@ -14,7 +14,7 @@ import json
 import math
 from typing import Any
 
-from strainwave.profiles.keys import KEYS, SECTIONS
+from strainwave.profiles.keys import KEYS, SECTIONS, key_name
 
 from .design import Design, design_to_mapping
 
@@ -40,9 +40,8 @@ def resolved_defaults(design: Design) -> dict[str, float]:
     from strainwave.cad.outline import built_cs_flank, circular_spline_outline
 
     tooth = design.gear.tooth
-    values = {"tooth.tangent_length": tooth.derived_tangent_length,
-              "tooth.concave_shift": tooth.derived_concave_shift,
-              "tooth.concave_offset": tooth.derived_concave_offset}
+    values = {key_name(tooth, field): getattr(tooth, "derived_" + field)
+              for field in ("tangent_length", "concave_shift", "concave_offset")}
     fs = design.flexspline.resolve(design.gear)
     cs = design.circular_spline.resolve(design.gear, fs)
     flank = built_cs_flank(design.gear, design.solver, design.circular_spline.flank_offset)
