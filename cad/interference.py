@@ -557,7 +557,7 @@ class InterferenceReport:
 
 
 def interference_check(gear, solver, fs_params, cs_params, check_params, angles=None,
-                       principle: str | None = None, progress=None, volume_angles: int = 3,
+                       principle: str | None = None, progress=None, volume_angles=None,
                        parts=None, export_params=None) -> InterferenceReport:
     """The whole check of a design.
 
@@ -568,6 +568,7 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     mesh_interference`, the STL tolerances of ``export_params``, default
     :class:`~strainwave.cad.params.ExportParams`) intersected, beside the 2D area times the
     width and the extruded-section comparison of :class:`VolumeCheck`.
+    ``volume_angles`` defaults to ``check_params.volume_angles``.
 
     ``parts``: (flexspline, circular spline) :class:`~strainwave.cad.solids.PartSolid` built
     from this design, when the caller has them; built here otherwise (about 3 s).
@@ -585,6 +586,7 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
     from .params import ExportParams
 
     principle = principle or check_params.principle
+    volume_angles = check_params.volume_angles if volume_angles is None else volume_angles
     export_params = export_params or ExportParams()
     fs_dims = fs_params.resolve(gear)
     cs_dims = cs_params.resolve(gear, fs_dims)

@@ -300,6 +300,9 @@ class CheckParams:
     ----------
     angles : int
         WG angles sampled over one full WG turn.
+    volume_angles : int
+        WG angles of the 3D check on the part meshes, spread over the turn; the worst angle
+        of the 2D sweep is always added.
     tolerance : float
         Overlap depth (mm) above which the check declares interference (default 0.5 um).
     principle : "exact" or "approximate"
@@ -309,6 +312,7 @@ class CheckParams:
     KEY_OWNER: ClassVar[str] = "check"
 
     angles: int = default("check.angles")
+    volume_angles: int = default("check.volume_angles")
     tolerance: float = default("check.tolerance")
     principle: Principle = default("check.principle")
 

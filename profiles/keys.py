@@ -173,6 +173,8 @@ KEYS: dict[str, Key] = {k.dotted: k for k in (
         "thins the CS teeth", Bounds(-0.05, 0.05), reason="(a margin, not a redesign)",
         default=0.0),
     Key("check", "angles", "count", "WG angles over one turn", Bounds(1, 100_000), default=720),
+    Key("check", "volume_angles", "count", "WG angles of the 3D check on the part meshes",
+        Bounds(0, 100), rule="spread over the turn, plus the worst 2D angle", default=3),
     Key("check", "tolerance", "length", "overlap depth that counts as interference",
         Bounds(0.0, 0.1, low_open=True), default=5e-4),
     Key("check", "principle", "choice", "the deformation model that places the FS",
