@@ -1,10 +1,10 @@
 """The one registry of design keys: each key of a design file written once, in :data:`KEYS`.
 
-A :class:`~strainwave.profiles.key_spec.Key` says where the key lives (section and TOML name), which field of which
-``*Params`` dataclass holds its value, its kind and unit, what is allowed (a range, the
-choices, and in words the rules that relate it to other keys), its default (a fixed value,
-a rule by which it follows the gear, or none: the preset's value) and a one-line note. Every
-reader takes it from here:
+A :class:`~strainwave.profiles.key_spec.Key` says where the key lives (section and TOML
+name), which field of which ``*Params`` dataclass holds its value, its kind and unit, what is
+allowed (a range, the choices, and in words the rules that relate it to other keys), its
+default (a fixed value, a rule by which it follows the gear, or none: the preset's value),
+whether it decides conjugation, and a one-line note. Every reader takes it from here:
 
 * the ``*Params`` dataclasses validate their fields with :func:`check_fields` (one generic
   check: the type, finite, within the range) and name keys in their own messages with
@@ -86,7 +86,12 @@ SECTIONS: dict[str, str] = {
 
 _H_LOW, _H_HIGH = WHOLE_DEPTH_MODULES
 _BODY = "diaphragm_thickness to cup_length - face_width"
-_TOOTH = dict(section="tooth", conjugation=True)
+
+
+def _tooth(name: str, kind: str, note: str, bounds: Bounds | None = None, **more: Any) -> Key:
+    """A key of the FS tooth: every one of them decides conjugation."""
+    return Key("tooth", name, kind, note, bounds, conjugation=True, **more)
+
 
 #: Every design key by its dotted name, in the order of the design file.
 KEYS: dict[str, Key] = {k.dotted: k for k in (
@@ -95,31 +100,28 @@ KEYS: dict[str, Key] = {k.dotted: k for k in (
         conjugation=True),
     Key("gear", "circular_spline_teeth", "count", "z2, CS teeth",
         rule="z2 - z1 > 0 and even: two-lobe WG", conjugation=True),
-    Key(name="addendum", kind="length", note="h_a, pitch line to tip", bounds=POSITIVE,
-        rule="below whole_depth", **_TOOTH),
-    Key(name="whole_depth", kind="length", note="h, root to tip", bounds=POSITIVE,
-        rule=f"above addendum, {_H_LOW:g} to {_H_HIGH:g} x module", **_TOOTH),
-    Key(name="root_distance", kind="length", note="d_s, neutral layer to tooth root",
-        bounds=POSITIVE, **_TOOTH),
-    Key(name="convex_radius", kind="length", note="rho_a, tip-side arc", bounds=POSITIVE,
-        rule="must reach the tip above the tangent", **_TOOTH),
-    Key(name="convex_shift", kind="length", note="X_a, convex centre below the pitch line",
-        rule="asin((h_a + X_a) / rho_a) > pressure angle", **_TOOTH),
-    Key(name="convex_offset", kind="length", note="l_a, convex centre at x = -l_a",
-        rule="the tip must keep a width > 0", **_TOOTH),
-    Key(name="concave_radius", kind="length", note="rho_f, root-side arc", bounds=POSITIVE,
-        rule="must reach the root; the root must fit the pitch", **_TOOTH),
-    Key(name="pressure_angle_deg", kind="angle", note="delta_L, inclination of the common "
-        "tangent", bounds=Bounds(0.0, 90.0, low_open=True, high_open=True), **_TOOTH),
-    Key(name="tangent_length", kind="length", note="h_l, common tangent length",
-        bounds=POSITIVE, rule="the concave centre is derived from it",
-        follows="derived when concave_shift and concave_offset are given", **_TOOTH),
-    Key(name="concave_shift", kind="length", note="X_f, concave centre above the pitch line",
-        rule="give X_f and l_f instead of h_l", follows="derived from tangent_length",
-        **_TOOTH),
-    Key(name="concave_offset", kind="length", note="l_f, concave centre at x = pi m/2 + l_f",
-        rule=f"the arcs must be tangent to one line to {DEFAULT_TOLERANCES.tangency_mm:g} mm",
-        follows="derived from tangent_length", **_TOOTH),
+    _tooth("addendum", "length", "h_a, pitch line to tip", POSITIVE, rule="below whole_depth"),
+    _tooth("whole_depth", "length", "h, root to tip", POSITIVE,
+           rule=f"above addendum, {_H_LOW:g} to {_H_HIGH:g} x module"),
+    _tooth("root_distance", "length", "d_s, neutral layer to tooth root", POSITIVE),
+    _tooth("convex_radius", "length", "rho_a, tip-side arc", POSITIVE,
+           rule="must reach the tip above the tangent"),
+    _tooth("convex_shift", "length", "X_a, convex centre below the pitch line",
+           rule="asin((h_a + X_a) / rho_a) > pressure angle"),
+    _tooth("convex_offset", "length", "l_a, convex centre at x = -l_a",
+           rule="the tip must keep a width > 0"),
+    _tooth("concave_radius", "length", "rho_f, root-side arc", POSITIVE,
+           rule="must reach the root; the root must fit the pitch"),
+    _tooth("pressure_angle_deg", "angle", "delta_L, inclination of the common tangent",
+           Bounds(0.0, 90.0, low_open=True, high_open=True)),
+    _tooth("tangent_length", "length", "h_l, common tangent length", POSITIVE,
+           rule="the concave centre is derived from it",
+           follows="derived when concave_shift and concave_offset are given"),
+    _tooth("concave_shift", "length", "X_f, concave centre above the pitch line",
+           rule="give X_f and l_f instead of h_l", follows="derived from tangent_length"),
+    _tooth("concave_offset", "length", "l_f, concave centre at x = pi m/2 + l_f",
+           rule=f"the arcs must be tangent to one line to {DEFAULT_TOLERANCES.tangency_mm:g} mm",
+           follows="derived from tangent_length"),
     Key("wave_generator", "deformation_coefficient", "ratio", "kappa, w0 = kappa m (z2 - z1)/2",
         POSITIVE, rule=f"w0 < {MAX_DEFORMATION_SHARE:.0%} of r_m", default=1.0,
         reason="(zero deformation is a rigid ring: no strain wave gearing, no conjugate "

@@ -79,7 +79,7 @@ def design_error(design: "Design", doing: str, err: Exception) -> InputError:
 
 
 def conjugation_keys(design: "Design") -> str:
-    """The keys that decide conjugation, in words: a section of more than three such keys
+    """The keys that decide conjugation, in words: a section with more than three of them
     (the tooth) by its name, the others one by one with their values, e.g. "the [tooth] keys
     with gear.module = 0.3175 mm, ..."."""
     from strainwave.profiles.errors import format_value
@@ -90,8 +90,7 @@ def conjugation_keys(design: "Design") -> str:
     mapping = design_to_mapping(design)
     deciding = [k for k in KEYS.values() if k.conjugation]
     sections = [s for s in dict.fromkeys(k.section for k in deciding)
-                if sum(k.section == s for k in deciding) > 3
-                and all(k.conjugation for k in KEYS.values() if k.section == s)]
+                if sum(k.section == s for k in deciding) > 3]
     named = [f"{k.dotted} = {format_value(mapping[k.section][k.name], k.unit)}"
              for k in deciding if k.section not in sections
              and k.name in mapping[k.section]]
