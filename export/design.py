@@ -31,7 +31,7 @@ from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
 from strainwave.profiles.keys import KEYS, SECTIONS, keys_of, toml_message
 
 __all__ = ["Design", "DesignFileError", "load_design", "design_from_mapping", "design_to_mapping",
-           "design_units", "parse_override", "check_name", "preset_design", "PRESET_NAMES",
+           "design_units", "check_value", "parse_override", "check_name", "preset_design", "PRESET_NAMES",
            "SCHEMA", "SCHEMA_KEYS"]
 
 PRESET_NAMES = tuple(PRESETS)
@@ -143,10 +143,7 @@ def design_from_mapping(data: dict[str, Any], base: Design | None = None) -> Des
             raise DesignFileError(f"{key} = {_shown(value)}: must be a table of keys, the "
                                   f"section [{key}]")
         for sub, sub_value in value.items():
-            if f"{key}.{sub}" not in KEYS:
-                raise DesignFileError(f"{key}.{sub} = {_shown(sub_value)}: unknown key; allowed "
-                                      f"in [{key}] are {sorted(SCHEMA[key])}")
-            merged[key][sub] = _checked(KEYS[f"{key}.{sub}"], sub_value)
+            merged[key][sub] = check_value(f"{key}.{sub}", sub_value)
     # A given concave centre replaces the derived one unless the file also sets the length.
     tooth_given = data.get("tooth", {})
     if ("concave_shift" in tooth_given or "concave_offset" in tooth_given) \
@@ -155,9 +152,23 @@ def design_from_mapping(data: dict[str, Any], base: Design | None = None) -> Des
     return _build(merged)
 
 
-def _checked(key, value: Any) -> Any:
-    """A file's value of ``key`` after the one check of a single value (type, finite, range);
-    whole numbers of a length, angle or ratio become floats."""
+def check_value(dotted: str, value: Any) -> Any:
+    """A design-file value of the key ``dotted`` ("tooth.addendum") after the one check of a
+    single value (known key, type, finite, range), as the file holds it: whole numbers of a
+    length, angle or ratio become floats. Relations to other keys are checked when the
+    design is built. Raises :class:`DesignFileError` in the file's terms.
+
+    Examples
+    --------
+    >>> check_value("tooth.pressure_angle_deg", 12)
+    12.0
+    """
+    key = KEYS.get(dotted)
+    if key is None:
+        section = dotted.partition(".")[0]
+        allowed = (f"allowed in [{section}] are {sorted(SCHEMA[section])}" if section in SCHEMA
+                   else f"the sections are {sorted(SECTIONS)}")
+        raise DesignFileError(f"{dotted} = {_shown(value)}: unknown key; {allowed}")
     inside = key.to_inside(value)
     try:
         key.check(inside)

@@ -11,7 +11,8 @@ import pytest
 
 from strainwave.cad.params import CheckParams, CircularSplineParams, ExportParams, FlexsplineParams
 from strainwave.export.commands.common import design_error
-from strainwave.export.design import DesignFileError, design_from_mapping, preset_design
+from strainwave.export.design import (DesignFileError, check_value, design_from_mapping,
+                                      preset_design)
 from strainwave.profiles import (REFERENCE_GEAR, ConjugationError, DesignError, ParameterError,
                                  SolverParams)
 from strainwave.profiles.keys import KEYS, key_for_parameter, toml_message
@@ -95,6 +96,27 @@ def test_angles_are_degrees_in_the_file_and_radians_inside():
         dataclasses.replace(REFERENCE_GEAR.tooth, module=-1.0)
     assert info.value.parameter == "tooth.module"
     assert toml_message(info.value).startswith("gear.module = -1 mm: must be > 0")
+
+
+@pytest.mark.parametrize(("dotted", "value", "says"), [
+    ("paint.colour", "red", "paint.colour = 'red': unknown key; the sections are"),
+    ("tooth.colour", "red", "tooth.colour = 'red': unknown key; allowed in [tooth] are"),
+    ("check.angles", 7.5, "check.angles = 7.5: must be a whole number from 1 to 100000"),
+    ("tooth.pressure_angle_deg", 90, "tooth.pressure_angle_deg = 90 deg: must lie in (0, 90)"),
+])
+def test_one_value_of_a_key_is_checked_alone(dotted, value, says):
+    """What a sweep file's grid needs: each value checked against its key, in file terms."""
+    with pytest.raises(DesignFileError) as info:
+        check_value(dotted, value)
+    assert str(info.value).startswith(says)
+
+
+def test_a_good_value_comes_back_as_the_file_holds_it():
+    assert check_value("gear.module", 1) == 1.0 and isinstance(check_value("gear.module", 1),
+                                                               float)
+    assert check_value("tooth.pressure_angle_deg", 12) == 12.0
+    assert check_value("gear.flexspline_teeth", 200) == 200
+    assert check_value("wave_generator.law", "cosine") == "cosine"
 
 
 # --------------------------------------------------------------------------------------------
