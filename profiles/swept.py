@@ -12,8 +12,9 @@ all placements. Angles are polar angles from +Y, counter-clockwise positive, so 
 flank lies at theta < 0 and "inside the region" is theta > theta_edge(r).
 
 A CTP point always lies in the closed region (the FS passes through it at its conjugate
-position); a piece whose points lie deeper inside than the tolerance is ``undercut``: the CS
-cannot keep it. A piece on the boundary is ``active``.
+position). Its depth is its Euclidean distance to the boundary curve. A piece whose points
+lie deeper inside than the tolerance is ``undercut``: the CS cannot keep it; a piece on the
+boundary is ``active``.
 """
 
 from __future__ import annotations
@@ -75,17 +76,24 @@ class SweptBoundary:
         return np.interp(radius, self.radius, self.angle, left=np.nan, right=np.nan)
 
     def depth(self, points: np.ndarray) -> np.ndarray:
-        """Normal depth (mm) of CS-frame points inside the region; < 0 outside, NaN off range.
+        """Signed Euclidean distance (mm) from CS-frame points to the boundary curve, the
+        polyline through :attr:`points`: > 0 inside the region, < 0 outside, NaN at radii
+        outside the sampled range.
 
-        The circumferential depth r (theta - theta_edge) is turned into a normal depth with the
-        boundary's slope in the (r, r theta) plane.
+        Exact for that polyline: the nearest boundary point lies no farther in radius than the
+        boundary point at the point's own radius, so every chord within that radial window is
+        searched. Exact also near the ends of the range only if the nearest point lies inside
+        it.
         """
-        r = np.hypot(points[..., 0], points[..., 1])
-        theta = polar_angle(points)
-        circumferential = r * (theta - self.angle_at(r))
-        slope = np.interp(r, self.radius, np.gradient(self.radius * self.angle, self.radius),
-                          left=np.nan, right=np.nan)
-        return circumferential / np.sqrt(1.0 + slope**2)
+        points = np.asarray(points, dtype=float)
+        flat = points.reshape(-1, 2)
+        radius = np.hypot(flat[:, 0], flat[:, 1])
+        turn = polar_angle(flat) - self.angle_at(radius)      # > 0: inside the region
+        known = np.isfinite(turn)
+        distance = np.full(radius.shape, np.nan)
+        distance[known] = _distance_to_chords(self.points, self.radius, flat[known],
+                                              radius[known] * np.abs(turn[known]))
+        return np.where(turn > 0, distance, -distance).reshape(points.shape[:-1])
 
     def runs(self, source: str, bridge: int = 3) -> list[tuple[float, float]]:
         """Radial ranges (mm) over which ``source`` forms the boundary; interruptions of fewer
@@ -101,6 +109,28 @@ class SweptBoundary:
             else:
                 merged.append(run)
         return [(float(self.radius[a]), float(self.radius[b])) for a, b in merged]
+
+
+def _distance_to_chords(vertices: np.ndarray, vertex_radius: np.ndarray, points: np.ndarray,
+                        reach: np.ndarray) -> np.ndarray:
+    """Shortest distance (mm) from each point to the polyline ``vertices`` (sampled at the
+    increasing radii ``vertex_radius``), searching the chords whose radii lie within
+    ``reach`` (plus one sample step, for the chord's sag) of the point's radius."""
+    n = len(vertices)
+    radius = np.hypot(points[:, 0], points[:, 1])
+    window = reach + np.max(np.diff(vertex_radius), initial=0.0)
+    first = np.clip(np.searchsorted(vertex_radius, radius - window) - 1, 0, n - 2)
+    last = np.clip(np.searchsorted(vertex_radius, radius + window), 1, n - 1)
+    chords = last - first
+    best = np.full(len(points), np.inf)
+    for j in range(int(chords.max(initial=0))):
+        rows = np.flatnonzero(chords > j)
+        a = vertices[first[rows] + j]
+        d = vertices[first[rows] + j + 1] - a
+        p = points[rows] - a
+        u = np.clip(np.einsum("ij,ij->i", p, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
+        best[rows] = np.minimum(best[rows], np.hypot(p[:, 0] - u * d[:, 0], p[:, 1] - u * d[:, 1]))
+    return best
 
 
 def swept_boundary(model: DeformationModel, profile: DCAProfile, radii: np.ndarray,
@@ -257,7 +287,8 @@ class PieceClass:
     ``status`` is ``active`` (every point within the tolerance of the boundary),
     ``undercut`` (some point deeper inside: the FS would cut it away) or ``outside`` (no point
     undercut, some farther than the tolerance outside the region: never so for a CTP, whose
-    points the FS touches, but possible for any other curve). Depths in um (> 0 inside);
+    points the FS touches, but possible for any other curve). Depths in um, the Euclidean
+    distance to the swept boundary (> 0 inside);
     ``undercut_fraction`` is the share of the piece's points that are undercut.
     """
 

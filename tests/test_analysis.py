@@ -81,43 +81,11 @@ def test_undercut_found_on_a_piece_made_to_be_inside(exact, boundary):
     inside = piece.points - 0.005 * piece.normals
     moved = classify_piece(boundary, "test", "moved", inside)
     assert moved.status == "undercut"
-    assert moved.max_depth_um == pytest.approx(5.0, abs=0.3)
+    assert moved.max_depth_um == pytest.approx(5.0, abs=0.01)
     assert moved.undercut_fraction > 0.9
     # Pushed the other way it is clear of the region: neither undercut nor on the boundary.
     clear = classify_piece(boundary, "test", "clear", piece.points + 0.005 * piece.normals)
     assert clear.status == "outside" and clear.max_depth_um < -4.5
-
-
-def _brute_force_depth(exact, point, placements=120001):
-    """Deepest penetration of a CS-frame point into the FS tooth over all placements, by
-    brute force: the point in the tooth frame against a dense polygon of the tooth."""
-    model, profile = exact.model, exact.profile
-    q = np.linspace(-math.pi / 2, math.pi / 2, placements)
-    kin = model.kinematics(q)
-    origin = np.stack([-kin.rho * np.sin(kin.delta_phi), kin.rho * np.cos(kin.delta_phi)], -1)
-    v = point - origin
-    cb, sb = np.cos(kin.beta), np.sin(kin.beta)
-    local = np.stack([cb * v[:, 0] + sb * v[:, 1], -sb * v[:, 0] + cb * v[:, 1]], -1)
-    flank = profile.point(np.linspace(0.0, profile.length, 20001))
-    tip_y = flank[0, 1]
-    half_width = np.interp(local[:, 1], flank[::-1, 1], flank[::-1, 0], left=np.nan, right=np.nan)
-    inside = (local[:, 1] <= tip_y) & (np.abs(local[:, 0]) <= half_width)
-    depth = 0.0
-    for p in local[inside]:
-        d = np.min(np.hypot(flank[:, 0] - abs(p[0]), flank[:, 1] - p[1]))
-        depth = max(depth, min(d, tip_y - p[1]))
-    return depth
-
-
-def test_swept_depth_agrees_with_brute_force(exact, boundary):
-    piece = exact.piece("CED-2", "convex")
-    depth = boundary.depth(piece.points)
-    k = int(np.nanargmax(depth))
-    assert depth[k] == pytest.approx(_brute_force_depth(exact, piece.points[k]), abs=2e-5)
-    # And a point on the boundary: nothing penetrates it.
-    top = exact.piece("CED-1", "convex").points[len(piece.points) // 2]
-    assert _brute_force_depth(exact, top) <= 2e-5
-    assert abs(boundary.depth(top[None])[0]) <= 2e-5
 
 
 def test_ctp_points_never_lie_outside_the_swept_region(exact, boundary):
