@@ -3,18 +3,41 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from strainwave.profiles.analysis import MeshingAnalysis
+from strainwave.profiles import ParameterError
+from strainwave.profiles.analysis import MeshingAnalysis, analyze
 from strainwave.profiles.swept import UNDERCUT_TOLERANCE_MM
 
-__all__ = ["analysis_to_dict", "analysis_table", "COMBINATIONS"]
+if TYPE_CHECKING:
+    from .design import Design
+
+__all__ = ["analyze_design", "analysis_to_dict", "analysis_table", "COMBINATIONS"]
 
 #: (CS principle, kinematics) in the order of the report columns.
 COMBINATIONS: tuple[tuple[str, str], ...] = (("exact", "exact"), ("approximate", "approximate"),
                                              ("approximate", "exact"), ("exact", "approximate"))
+
+
+def analyze_design(design: "Design", progress=None) -> MeshingAnalysis:
+    """The meshing analysis of ``design``, its CTP pieces judged within the radial span of
+    the CS tooth as the design builds it: up to the circular spline's root radius, from its
+    tip radius when the design gives one (else from the end of the fitted flank)."""
+    cs = design.circular_spline
+    root = cs.root_radius if cs.root_radius is not None else cs.default_root_radius(design.gear)
+    if cs.tip_radius is not None and cs.tip_radius >= root:
+        # The building refuses it too (cad.outline), but only once the flank is fitted.
+        raise ParameterError("circular_spline.root_radius", root,
+                             f"must exceed circular_spline.tip_radius = {cs.tip_radius:.6f} mm",
+                             "mm")
+    return analyze(design.gear, design.solver, progress=progress, cs_tip_radius=cs.tip_radius,
+                   cs_root_radius=root)
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if np.isfinite(value) else None
 
 
 def _um(value: float) -> float | None:
@@ -46,11 +69,14 @@ def analysis_to_dict(analysis: MeshingAnalysis) -> dict[str, Any]:
     for principle, classes in analysis.classes.items():
         for c in classes:
             pieces.append({"principle": principle, "domain": c.domain, "segment": c.segment,
-                           "status": c.status, "max_depth_um": c.max_depth_um,
-                           "min_depth_um": c.min_depth_um,
-                           "undercut_fraction": c.undercut_fraction,
+                           "status": c.status, "max_depth_um": _finite(c.max_depth_um),
+                           "min_depth_um": _finite(c.min_depth_um),
+                           "undercut_fraction": _finite(c.undercut_fraction),
                            "undercut_radius_mm": list(c.undercut_radius_mm)
-                           if c.undercut_radius_mm else None})
+                           if c.undercut_radius_mm else None,
+                           "points": c.points, "points_in_span": c.points_in_span})
+    spans = {p: {"tip_radius_mm": span.tip_radius, "root_radius_mm": _finite(span.root_radius)}
+             for p, span in analysis.spans.items()}
     trajectories = {}
     for principle, tr in analysis.trajectories.items():
         trajectories[principle] = {
@@ -86,11 +112,21 @@ def analysis_to_dict(analysis: MeshingAnalysis) -> dict[str, Any]:
                                " null where the FS flank does not reach the band",
             "cs_flank": "two fitted arcs and their common tangent, fitted to the CTP points on "
                         "the swept boundary only (active)",
+            "ctp_pieces": "each CTP piece against the region the FS tooth sweeps over a WG "
+                          "turn, judged only at its points within the CS tooth's radial span "
+                          "(cs_tooth_span_mm: from the CS tip circle up to its root circle, "
+                          "where the CS has material; null root: no limit). depth: the "
+                          "Euclidean distance from a point to the swept region's boundary, "
+                          "> 0 inside (the FS would cut it away); max/min_depth_um, "
+                          "undercut_fraction (share of points_in_span deeper than "
+                          "undercut_tolerance_um) and undercut_radius_mm are over the points "
+                          "in the span; status 'off span': no point in it",
             "undercut_tolerance_um": UNDERCUT_TOLERANCE_MM * 1e3,
             "wg_deg": "WG angle, negative on the side where the right flank meshes",
         },
         "teeth_in_depth": analysis.teeth,
         "backlash": rows,
+        "cs_tooth_span_mm": spans,
         "ctp_pieces": pieces,
         "swept_boundary_sources_mm": boundary,
         "cs_flanks": flanks,
@@ -109,15 +145,21 @@ def analysis_table(analysis: MeshingAnalysis) -> str:
         t = analysis.backlash["exact", "exact"]
         values = " ".join(f"{analysis.backlash[c].normal[i] * 1e3:11.3f}" for c in COMBINATIONS)
         lines.append(f"{int(t.tooth[i]):5d} {t.phi[i] * deg:9.3f}  {values}")
-    lines += ["", "CTP pieces against the swept region (undercut: deeper than "
+    lines += ["", "CTP pieces against the swept region, within the CS tooth's radial span "
+              f"(depth: distance to the swept boundary; undercut: deeper than "
               f"{UNDERCUT_TOLERANCE_MM * 1e3:.1f} um inside)"]
     for principle, classes in analysis.classes.items():
+        span = analysis.spans[principle]
+        lines.append(f"  {principle}: CS tooth from its tip r = {span.tip_radius:.4f} mm to its "
+                     f"root r = {span.root_radius:.4f} mm")
         for c in classes:
             where = (f", undercut from r = {c.undercut_radius_mm[0]:.4f} to "
-                     f"{c.undercut_radius_mm[1]:.4f} mm ({c.undercut_fraction:.0%} of its points)"
-                     if c.undercut_radius_mm else "")
+                     f"{c.undercut_radius_mm[1]:.4f} mm ({c.undercut_fraction:.0%} of its "
+                     f"{c.points_in_span} points in the span)" if c.undercut_radius_mm else "")
+            depth = (f"max depth {c.max_depth_um:9.3f} um" if c.points_in_span
+                     else "no point in the span")
             lines.append(f"  {principle:<11} {c.domain} {c.segment:<8} {c.status:<8} "
-                         f"max depth {c.max_depth_um:9.3f} um{where}")
+                         f"{depth}{where}")
     b = analysis.boundaries["exact"]
     corners = ", ".join(f"{lo:.4f}-{hi:.4f}" for lo, hi in b.runs("tip corner") if hi - lo > 1e-3)
     lines += ["", f"swept boundary (exact) formed by the FS tip corner at r = {corners} mm"]

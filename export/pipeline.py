@@ -129,9 +129,8 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         When a file cannot be written.
     """
     from strainwave.profiles import solve
-    from strainwave.profiles.analysis import analyze
 
-    from .analysis_report import analysis_to_dict
+    from .analysis_report import analysis_to_dict, analyze_design
     from .design import design_to_mapping, design_units
     from .solution import solution_to_dict
     from .tables import write_backlash_csv, write_ctp_csv, write_trajectory_csv
@@ -141,7 +140,7 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
     checks: list[Check] = []
 
     with progress.stage("solving both principles, meshing analysis") as bar:
-        analysis = analyze(gear, solver, progress=bar)
+        analysis = analyze_design(design, progress=bar)
     with progress.stage("cross-check: the envelope method, both principles"):
         agreement = {}
         for principle, kinematic in analysis.results.items():

@@ -275,10 +275,15 @@ def render_html(report: dict[str, Any], images: list[tuple[Path, str]],
         parts.append(_table(["arc", "centre x (mm)", "centre y (mm)", "radius (mm)", "rms (um)",
                              "max (um)", "points"], rows))
         parts.append("<h2>CTP pieces against the swept region</h2>")
+        spans = "; ".join(f"{html.escape(p)}: r = {s['tip_radius_mm']:.4f} to "
+                          + (f"{s['root_radius_mm']:.4f} mm" if s["root_radius_mm"] else "no limit")
+                          for p, s in meshing["cs_tooth_span_mm"].items())
+        parts.append(f"<p>Judged at the points within the CS tooth's radial span ({spans}); "
+                     "depth: the distance to the swept boundary, &gt; 0 inside.</p>")
         parts.append(_table(["principle", "domain", "segment", "status", "max depth (um)",
-                             "undercut share"],
+                             "undercut share", "points in span"],
                             [[p["principle"], p["domain"], p["segment"], p["status"],
-                              p["max_depth_um"], p["undercut_fraction"]]
+                              p["max_depth_um"], p["undercut_fraction"], p["points_in_span"]]
                              for p in meshing["ctp_pieces"]]))
         parts.append("<h2>Backlash of every tooth in mesh (um)</h2>")
         keys = ["exact_on_exact_um", "approximate_on_approximate_um", "approximate_on_exact_um",

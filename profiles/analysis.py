@@ -256,14 +256,16 @@ def trajectory(model: DeformationModel, profile: DCAProfile, wave_generator_angl
 class MeshingAnalysis:
     """Both principles solved, their swept regions, CS flanks and the four backlash tables.
 
-    Keys: ``results``, ``boundaries``, ``classes``, ``flanks`` and ``trajectories`` by
-    principle ("exact", "approximate"); ``backlash`` by (CS principle, kinematics), so
+    Keys: ``results``, ``boundaries``, ``spans`` (the CS tooth's radial span the CTP pieces
+    were judged in), ``classes``, ``flanks`` and ``trajectories`` by principle ("exact",
+    "approximate"); ``backlash`` by (CS principle, kinematics), so
     ``backlash["exact", "approximate"]`` is the CS made with the exact principle run on the
     approximate deformation model.
     """
 
     results: dict
     boundaries: dict
+    spans: dict
     classes: dict
     flanks: dict
     flank_curves: dict
@@ -274,20 +276,26 @@ class MeshingAnalysis:
 
 
 def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
-            band: tuple[float, float] | None = None, progress=None) -> MeshingAnalysis:
+            band: tuple[float, float] | None = None, progress=None,
+            cs_tip_radius: float | None = None, cs_root_radius: float = math.inf
+            ) -> MeshingAnalysis:
     """Run the whole meshing analysis of ``gear`` (see the module docstring).
 
     The CS flank of each principle is the paper's two-arc flank fitted to the *active* CTP
     points only (those on the swept boundary to 0.1 um), so that nothing the FS would cut away
-    is kept. ``progress(done, total)``, when given, is called after each of its ten steps
-    (two solves, two fits, four backlash tables, two trajectories).
+    is kept. The CTP pieces are judged within the CS tooth's radial span, from
+    ``cs_tip_radius`` (default: the end of that principle's fitted flank, where the built CS
+    ends) to ``cs_root_radius`` (mm; default: no limit, since every CS root clears the FS tip
+    at the major axis, the top of the swept region). ``progress(done, total)``, when given, is
+    called after each of its ten steps (two solves, two fits, four backlash tables, two
+    trajectories).
     """
     import time
 
     from .fitting import sample_cs_flank
     from .params import SolverParams
     from .solver import solve
-    from .swept import classify_pieces, fit_active_flank
+    from .swept import CSToothSpan, classify_pieces, fit_active_flank
 
     started = time.perf_counter()
     solver = solver or SolverParams()
@@ -300,11 +308,13 @@ def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
         return value
 
     results = {p: step(solve(gear, p, "kinematic", solver)) for p in principles}
-    boundaries, classes, flanks, curves = {}, {}, {}, {}
+    boundaries, spans, classes, flanks, curves = {}, {}, {}, {}, {}
     for p, result in results.items():
         fit = fit_active_flank(result)
         boundaries[p] = fit.boundary
-        classes[p] = classify_pieces(result, fit.boundary)
+        tip = float(np.hypot(*fit.flank.tip_point)) if cs_tip_radius is None else cs_tip_radius
+        spans[p] = CSToothSpan(tip, cs_root_radius)
+        classes[p] = classify_pieces(result, fit.boundary, spans[p])
         flanks[p] = fit.flank
         curves[p] = step(FlankCurve(sample_cs_flank(fit.flank)))
     exact = results["exact"]
@@ -315,6 +325,6 @@ def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
     wg = -np.radians(np.arange(0.0, 90.0 + 1e-9, trajectory_step_deg))
     trajectories = {p: step(trajectory(results[p].model, results[p].profile, wg, curves[p]))
                     for p in principles}
-    return MeshingAnalysis(results=results, boundaries=boundaries, classes=classes,
+    return MeshingAnalysis(results=results, boundaries=boundaries, spans=spans, classes=classes,
                            flanks=flanks, flank_curves=curves, teeth=teeth, backlash=tables,
                            trajectories=trajectories, seconds=time.perf_counter() - started)

@@ -14,7 +14,8 @@ flank lies at theta < 0 and "inside the region" is theta > theta_edge(r).
 A CTP point always lies in the closed region (the FS passes through it at its conjugate
 position). Its depth is its Euclidean distance to the boundary curve. A piece whose points
 lie deeper inside than the tolerance is ``undercut``: the CS cannot keep it; a piece on the
-boundary is ``active``.
+boundary is ``active``. Pieces are judged within the CS tooth's radial span only (between
+its tip and root circles): below the CS tip there is no CS material to cut away.
 """
 
 from __future__ import annotations
@@ -26,15 +27,16 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from .deformation import DeformationModel, to_cs_frame
+from .errors import DesignError
 from .solver import ConjugateResult, CTPPiece
 from .tooth import DCAProfile
 
 if TYPE_CHECKING:
     from .fitting import CSFlank
 
-__all__ = ["SweptBoundary", "swept_boundary", "PieceClass", "classify_piece", "classify_pieces",
-           "polar_angle", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM", "active_points",
-           "ActiveFlankFit", "fit_active_flank"]
+__all__ = ["SweptBoundary", "swept_boundary", "CSToothSpan", "PieceClass", "classify_piece",
+           "classify_pieces", "polar_angle", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM",
+           "active_points", "ActiveFlankFit", "fit_active_flank"]
 
 #: A CTP point deeper than this inside the swept region is undercut (0.1 um).
 UNDERCUT_TOLERANCE_MM = 1e-4
@@ -281,35 +283,71 @@ def _sources(profile: DCAProfile, s: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class PieceClass:
-    """Classification of one CTP piece against the swept region.
+class CSToothSpan:
+    """The radial span of the CS tooth (mm), from its tip circle up to its root circle: only
+    there has the CS material, so only there can the FS cut a CTP point away (below the tip a
+    CTP point is not part of the CS at all). ``root_radius`` may be inf: no upper limit.
 
-    ``status`` is ``active`` (every point within the tolerance of the boundary),
-    ``undercut`` (some point deeper inside: the FS would cut it away) or ``outside`` (no point
-    undercut, some farther than the tolerance outside the region: never so for a CTP, whose
-    points the FS touches, but possible for any other curve). Depths in um, the Euclidean
-    distance to the swept boundary (> 0 inside);
-    ``undercut_fraction`` is the share of the piece's points that are undercut.
+    Raises
+    ------
+    DesignError
+        When the tip radius is not positive and below the root radius.
+    """
+
+    tip_radius: float
+    root_radius: float = math.inf
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.tip_radius < self.root_radius:
+            raise DesignError(f"the CS tooth's tip radius {self.tip_radius:.6f} mm must lie "
+                              f"below its root radius {self.root_radius:.6f} mm")
+
+    def contains(self, radius: np.ndarray) -> np.ndarray:
+        """True for radii (mm) within the span, its ends included."""
+        return (radius >= self.tip_radius) & (radius <= self.root_radius)
+
+
+@dataclass(frozen=True)
+class PieceClass:
+    """Classification of one CTP piece against the swept region, within the CS tooth's span.
+
+    ``status`` is ``active`` (every point in the span within the tolerance of the boundary),
+    ``undercut`` (some point in the span deeper inside: the FS would cut it away),
+    ``outside`` (no point undercut, some farther than the tolerance outside the region: never
+    so for a CTP, whose points the FS touches, but possible for any other curve) or
+    ``off span`` (no point in the span; depths and share NaN). Depths in um, the Euclidean
+    distance to the swept boundary (> 0 inside); ``undercut_fraction`` is the share of the
+    ``points_in_span`` that are undercut, ``undercut_radius_mm`` their radial range.
     """
 
     domain: str
     segment: str
-    status: Literal["active", "undercut", "outside"]
+    status: Literal["active", "undercut", "outside", "off span"]
     max_depth_um: float
     min_depth_um: float
     undercut_fraction: float
     undercut_radius_mm: tuple[float, float] | None
+    points: int
+    points_in_span: int
 
 
 def classify_piece(boundary: SweptBoundary, domain: str, segment: str, points: np.ndarray,
-                   tolerance: float = UNDERCUT_TOLERANCE_MM) -> PieceClass:
-    """Classify CS-frame points (one CTP piece, or any curve) against the swept region."""
-    depth = boundary.depth(points)
-    known = np.isfinite(depth)
-    if not known.any():
-        raise ValueError(f"{domain} {segment}: no point lies within the swept boundary's radii")
-    deep = known & (depth > tolerance)
+                   span: CSToothSpan, tolerance: float = UNDERCUT_TOLERANCE_MM) -> PieceClass:
+    """Classify CS-frame points (one CTP piece, or any curve) against the swept region,
+    judging only the points within ``span``."""
     radius = np.hypot(points[:, 0], points[:, 1])
+    in_span = span.contains(radius)
+    depth = np.full(radius.shape, np.nan)
+    depth[in_span] = boundary.depth(points[in_span])
+    known = np.isfinite(depth)
+    if in_span.any() and not known.any():
+        raise ValueError(f"{domain} {segment}: no point lies within the swept boundary's radii")
+    if not known.any():
+        return PieceClass(domain=domain, segment=segment, status="off span",
+                          max_depth_um=math.nan, min_depth_um=math.nan,
+                          undercut_fraction=math.nan, undercut_radius_mm=None,
+                          points=len(points), points_in_span=0)
+    deep = known & (depth > tolerance)
     status = ("undercut" if deep.any()
               else "active" if np.all(depth[known] >= -tolerance) else "outside")
     return PieceClass(
@@ -317,13 +355,15 @@ def classify_piece(boundary: SweptBoundary, domain: str, segment: str, points: n
         max_depth_um=float(depth[known].max() * 1e3), min_depth_um=float(depth[known].min() * 1e3),
         undercut_fraction=float(deep.sum() / known.sum()),
         undercut_radius_mm=(float(radius[deep].min()), float(radius[deep].max())) if deep.any() else None,
+        points=len(points), points_in_span=int(known.sum()),
     )
 
 
-def classify_pieces(result: ConjugateResult, boundary: SweptBoundary,
+def classify_pieces(result: ConjugateResult, boundary: SweptBoundary, span: CSToothSpan,
                     tolerance: float = UNDERCUT_TOLERANCE_MM) -> list[PieceClass]:
-    """Every non-empty CTP piece of ``result`` (domain x segment) against ``boundary``."""
-    return [classify_piece(boundary, d.name, p.segment, p.points, tolerance)
+    """Every non-empty CTP piece of ``result`` (domain x segment) against ``boundary``,
+    within the CS tooth's ``span``."""
+    return [classify_piece(boundary, d.name, p.segment, p.points, span, tolerance)
             for d in result.domains for p in d.pieces if p.size]
 
 

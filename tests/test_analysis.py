@@ -12,12 +12,15 @@ import math
 import numpy as np
 import pytest
 
+from strainwave.cad.params import CircularSplineParams
 from strainwave.profiles import DOMAINS, REFERENCE_GEAR, SEGMENTS, solve
 from strainwave.profiles.analysis import FlankCurve, analyze, backlash, trajectory
 from strainwave.profiles.fitting import sample_cs_flank, synthesize_cs_flank
-from strainwave.profiles.swept import classify_piece, ctp_flank, swept_boundary
+from strainwave.profiles.swept import CSToothSpan, classify_piece, ctp_flank, swept_boundary
 
 CED1_TOLERANCE_MM = 1e-4     # 0.1 um
+#: A CS tooth span that holds every point of these tests (a tip circle of 1 mm radius).
+EVERY_RADIUS = CSToothSpan(1.0)
 
 
 @pytest.fixture(scope="module")
@@ -73,18 +76,19 @@ def test_flank_offset_adds_to_every_backlash(exact, ced1_flank, flank_kind):
 
 def test_undercut_found_on_a_piece_made_to_be_inside(exact, boundary):
     piece = exact.piece("CED-1", "convex")          # on the boundary
-    on_boundary = classify_piece(boundary, "CED-1", "convex", piece.points)
+    on_boundary = classify_piece(boundary, "CED-1", "convex", piece.points, EVERY_RADIUS)
     assert on_boundary.status == "active" and on_boundary.max_depth_um <= 0.1
     # The same piece pushed 5 um into the tooth space (against the FS outward normal, which
     # points into the CS material at contact) lies inside the region the FS sweeps: the
     # classification must say undercut, about 5 um deep.
     inside = piece.points - 0.005 * piece.normals
-    moved = classify_piece(boundary, "test", "moved", inside)
+    moved = classify_piece(boundary, "test", "moved", inside, EVERY_RADIUS)
     assert moved.status == "undercut"
     assert moved.max_depth_um == pytest.approx(5.0, abs=0.01)
     assert moved.undercut_fraction > 0.9
     # Pushed the other way it is clear of the region: neither undercut nor on the boundary.
-    clear = classify_piece(boundary, "test", "clear", piece.points + 0.005 * piece.normals)
+    clear = classify_piece(boundary, "test", "clear", piece.points + 0.005 * piece.normals,
+                           EVERY_RADIUS)
     assert clear.status == "outside" and clear.max_depth_um < -4.5
 
 
@@ -149,6 +153,18 @@ def test_analyze_cli_json(tmp_path):
     statuses = {(p["principle"], p["domain"], p["segment"]): p["status"] for p in d["ctp_pieces"]}
     assert len(statuses) == 12 and statuses["exact", "CED-2", "concave"] == "undercut"
     assert all(isinstance(p["max_depth_um"], float) for p in d["ctp_pieces"])
+    # Judged within the CS tooth as built by default: from the end of the fitted flank to the
+    # default CS root radius (FS tip at the major axis + 0.25 m).
+    root = CircularSplineParams().default_root_radius(REFERENCE_GEAR)
+    for principle in ("exact", "approximate"):
+        span = d["cs_tooth_span_mm"][principle]
+        assert span["root_radius_mm"] == pytest.approx(root, abs=1e-12)
+        assert span["tip_radius_mm"] == pytest.approx(d["cs_flanks"][principle]["tip_radius_mm"],
+                                                      abs=1e-6)
+        for p in d["ctp_pieces"]:
+            if p["principle"] == principle and p["undercut_radius_mm"]:
+                low, high = p["undercut_radius_mm"]
+                assert span["tip_radius_mm"] <= low <= high <= span["root_radius_mm"]
     for principle in ("exact", "approximate"):
         tr = d["trajectory"][principle]
         assert len(tr["wg_deg"]) == len(tr["tip_mm"]) == 181
@@ -157,11 +173,15 @@ def test_analyze_cli_json(tmp_path):
                                                          "trajectory.png"]
 
 
-def test_analyze_bad_input_exits_2(tmp_path):
+@pytest.mark.parametrize("setting, key", [
+    ("gear.circular_spline_teeth=161", "gear.circular_spline_teeth"),
+    # A CS tooth whose tip lies above its root has no radial span to judge the CTP in.
+    ("circular_spline.tip_radius=25.99", "circular_spline.root_radius")])
+def test_analyze_bad_input_exits_2(tmp_path, setting, key):
     from cli_runner import run_cli
 
-    done = run_cli("analyze", "--set", "gear.circular_spline_teeth=161", cwd=tmp_path)
-    assert done.returncode == 2 and "gear.circular_spline_teeth" in done.stderr
+    done = run_cli("analyze", "--set", setting, cwd=tmp_path)
+    assert done.returncode == 2 and key in done.stderr
     assert "Traceback" not in done.stderr and list(tmp_path.iterdir()) == []
 
 

@@ -64,6 +64,16 @@ def test_build_writes_every_output_and_passes_every_check(built):
     assert _leftovers(out.parent) == []
 
 
+def test_ctp_pieces_are_judged_within_the_built_cs_tooth(built):
+    """The span the CTP pieces are judged in is the CS as built: its tip and root radii."""
+    report = json.loads((built[1] / "report.json").read_text())
+    cs = report["parts"]["circular_spline"]
+    span = report["meshing"]["cs_tooth_span_mm"]["exact"]
+    assert span["tip_radius_mm"] == pytest.approx(cs["tip_radius_mm"], abs=1e-12)
+    assert span["root_radius_mm"] == pytest.approx(cs["root_radius_mm"], abs=1e-12)
+    assert "radial span" in report["meshing"]["definitions"]["ctp_pieces"]
+
+
 def test_report_html_embeds_the_figures_and_links_the_files(built):
     _, out, _, _ = built
     page = (out / "report.html").read_text()

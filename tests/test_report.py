@@ -7,6 +7,7 @@ from html.parser import HTMLParser
 
 import pytest
 
+from strainwave.export.analysis_report import analyze_design
 from strainwave.export.design import design_to_mapping, load_design
 from strainwave.export.plots import plot_backlash
 from strainwave.export.report import Check, analysis_report, render_html
@@ -70,3 +71,23 @@ def test_html_is_self_contained_and_well_formed(report, tmp_path):
     assert len(parser.images) == 1 and parser.images[0].startswith("data:image/png;base64,")
     assert parser.links == ["report.json"]
     assert "t &lt;&amp;&gt;" in page and "all checks pass" in page
+
+
+def test_the_span_follows_the_designs_circular_spline(report):
+    """A CS tip radius given in the design widens the span below the fitted flank's end; a
+    lower root radius narrows it at the top. Without part radii (``analyze(gear)``) the span
+    runs from the end of the fitted flank with no root limit."""
+    design = load_design(overrides=["circular_spline.tip_radius=25.55",
+                                    "circular_spline.root_radius=25.8"])
+    a = analyze_design(design)
+    default = report["meshing"]
+    for principle in ("exact", "approximate"):
+        span = a.spans[principle]
+        assert (span.tip_radius, span.root_radius) == (25.55, 25.8)
+        assert default["cs_tooth_span_mm"][principle]["root_radius_mm"] is None
+        assert default["cs_tooth_span_mm"][principle]["tip_radius_mm"] > 25.55
+        counts = {(c.domain, c.segment): c.points_in_span for c in a.classes[principle]}
+        before = {(p["domain"], p["segment"]): p["points_in_span"]
+                  for p in default["ctp_pieces"] if p["principle"] == principle}
+        assert counts["CED-2", "concave"] > before["CED-2", "concave"]     # reaches lower
+        assert counts["CED-1", "convex"] < before["CED-1", "convex"]       # tops cut off

@@ -4,7 +4,7 @@ The depth is the Euclidean distance from a point to the boundary of the region t
 sweeps; it is checked here against a brute force written independently of
 profiles/swept.py: no polar construction, no boundary curve, no refinement, only the FS tooth
 placed at dense steps of the solver parameter and rays from the point bisected until no placed
-tooth holds them.
+tooth holds them. CTP pieces are judged only within the CS tooth's radial span.
 """
 
 from __future__ import annotations
@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from strainwave.profiles import DesignError
 from strainwave.profiles.analysis import rotate
-from strainwave.profiles.swept import fit_active_flank
+from strainwave.profiles.swept import CSToothSpan, classify_piece, classify_pieces, fit_active_flank
 
 #: Agreement asked of the depth against the brute force (mm): 2 nm.
 AGREEMENT_MM = 2e-6
@@ -96,9 +97,9 @@ def fit(exact):
 
 
 @pytest.fixture(scope="module")
-def tip_radius(fit):
-    """The CS tip radius as built by default: the end of the fitted flank (mm)."""
-    return float(np.hypot(*fit.flank.tip_point))
+def span(fit):
+    """The CS tooth as built by default: from the end of the fitted flank, no root limit."""
+    return CSToothSpan(float(np.hypot(*fit.flank.tip_point)))
 
 
 @pytest.fixture(scope="module")
@@ -106,23 +107,23 @@ def region(exact):
     return BruteForceRegion(exact.model, exact.profile, step_deg=0.01)
 
 
-def _deepest_in_span(result, boundary, tip_radius, domain, segment) -> np.ndarray:
+def _deepest_in_span(result, boundary, span, domain, segment) -> np.ndarray:
     points = result.piece(domain, segment).points
-    depth = np.where(np.hypot(*points.T) >= tip_radius, boundary.depth(points), -np.inf)
+    depth = np.where(span.contains(np.hypot(*points.T)), boundary.depth(points), -np.inf)
     return points[int(np.argmax(depth))]
 
 
 @pytest.mark.parametrize("piece", [("CED-2", "concave"), ("CED-1", "concave"),
                                    ("CED-2", "tangent"), ("CED-2", "convex")])
-def test_depth_is_the_distance_to_the_swept_boundary(exact, fit, tip_radius, region, piece):
-    point = _deepest_in_span(exact, fit.boundary, tip_radius, *piece)
+def test_depth_is_the_distance_to_the_swept_boundary(exact, fit, span, region, piece):
+    point = _deepest_in_span(exact, fit.boundary, span, *piece)
     depth, _ = region.exit(point)
     assert fit.boundary.depth(point[None])[0] == pytest.approx(depth, abs=AGREEMENT_MM)
 
 
-def test_a_point_moved_deeper_reads_that_much_deeper(exact, fit, tip_radius, region):
+def test_a_point_moved_deeper_reads_that_much_deeper(exact, fit, span, region):
     """Negative control: the brute force and the depth both see a 1 um move."""
-    point = _deepest_in_span(exact, fit.boundary, tip_radius, "CED-2", "convex")
+    point = _deepest_in_span(exact, fit.boundary, span, "CED-2", "convex")
     depth, way_out = region.exit(point)
     deeper = point - 1e-3 * way_out
     assert region.exit(deeper)[0] == pytest.approx(depth + 1e-3, abs=AGREEMENT_MM)
@@ -140,18 +141,55 @@ def test_depth_does_not_depend_on_where_the_flank_lies(exact, fit):
                                atol=1e-9)
 
 
+def test_pieces_are_judged_within_the_cs_tooth_span(exact, fit, span):
+    piece = exact.piece("CED-2", "concave")
+    radius = np.hypot(*piece.points.T)
+    judged = classify_piece(fit.boundary, "CED-2", "concave", piece.points, span)
+    whole = classify_piece(fit.boundary, "CED-2", "concave", piece.points, CSToothSpan(1.0))
+    in_span = radius >= span.tip_radius
+    assert judged.points == whole.points == whole.points_in_span == piece.size
+    assert judged.points_in_span == np.count_nonzero(in_span) < piece.size
+    assert judged.undercut_radius_mm[0] >= span.tip_radius
+    depth = fit.boundary.depth(piece.points)
+    assert judged.max_depth_um == pytest.approx(np.max(depth[in_span]) * 1e3, abs=1e-9)
+    # Far below the CS tip (where there is no CS material) the piece lies hundreds of um deep.
+    assert whole.max_depth_um > 10 * judged.max_depth_um
+    # A root circle below the piece's top leaves those points out; above it, nothing to judge.
+    low_root = classify_piece(fit.boundary, "CED-2", "concave", piece.points,
+                              CSToothSpan(span.tip_radius, float(np.median(radius[in_span]))))
+    assert 0 < low_root.points_in_span < judged.points_in_span
+    above = classify_piece(fit.boundary, "CED-2", "concave", piece.points,
+                           CSToothSpan(radius.max() + 1e-3))
+    assert above.status == "off span" and above.points_in_span == 0
+    assert math.isnan(above.max_depth_um) and above.undercut_radius_mm is None
+    with pytest.raises(DesignError, match="tip radius"):
+        CSToothSpan(25.9, 25.8)
+
+
+def test_reference_gear_against_errata_6(exact, fit, span):
+    """Errata 6 states what an independent brute force (0.002 deg placements) found within the
+    CS tooth's span; compared to the figures as printed (one unit of the last digit)."""
+    classes = {(c.domain, c.segment): c for c in classify_pieces(exact, fit.boundary, span)}
+    assert classes["CED-1", "convex"].status == classes["CED-1", "tangent"].status == "active"
+    assert classes["CED-2", "concave"].max_depth_um == pytest.approx(14.7, abs=0.1)
+    assert classes["CED-1", "concave"].max_depth_um == pytest.approx(1.45, abs=0.01)
+    assert classes["CED-1", "concave"].undercut_fraction == pytest.approx(0.38, abs=0.01)
+    assert classes["CED-2", "tangent"].max_depth_um == pytest.approx(2.7, abs=0.1)
+    assert classes["CED-2", "convex"].max_depth_um == pytest.approx(0.25, abs=0.01)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("principle", ["exact", "approximate"])
 def test_depth_against_a_denser_brute_force(reference_results, principle):
-    """0.002 deg placements, five points above the CS tip of every CTP piece (on the
+    """0.002 deg placements, five points across the span of every CTP piece (on the
     boundary or inside it)."""
     result = reference_results[principle, "kinematic"]
     fit = fit_active_flank(result)
-    tip_radius = float(np.hypot(*fit.flank.tip_point))
+    span = CSToothSpan(float(np.hypot(*fit.flank.tip_point)))
     region = BruteForceRegion(result.model, result.profile, step_deg=0.002)
     for domain in result.domains:
         for piece in domain.pieces:
-            points = piece.points[np.hypot(*piece.points.T) >= tip_radius]
+            points = piece.points[span.contains(np.hypot(*piece.points.T))]
             for point in points[np.linspace(0, len(points) - 1, 5).astype(int)]:
                 # A point the brute force finds outside every placed tooth reads 0 there.
                 expected = region.exit(point)[0]

@@ -25,14 +25,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from strainwave.profiles import DesignError
-    from strainwave.profiles.analysis import analyze
 
-    from ..analysis_report import analysis_table, analysis_to_dict
+    from ..analysis_report import analysis_table, analysis_to_dict, analyze_design
 
     design = read_design(args)
     check_folder_option("--plots", args.plots)
     try:
-        analysis = analyze(design.gear, design.solver)
+        analysis = analyze_design(design)
     except DesignError as err:
         raise design_error(design, "analysed", err) from None
     if args.plots is not None:
