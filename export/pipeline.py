@@ -138,10 +138,9 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         When a file cannot be written.
     """
     from strainwave.profiles import solve
-    from strainwave.profiles.analysis import analyze
 
-    from .analysis_report import analysis_to_dict
-    from .design import design_to_mapping
+    from .analysis_report import analysis_to_dict, analyze_design
+    from .design import design_to_mapping, design_units
     from .solution import solution_to_dict
     from .tables import write_backlash_csv, write_ctp_csv, write_trajectory_csv
 
@@ -150,7 +149,7 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
     checks: list[Check] = []
 
     with progress.stage("solving both principles, meshing analysis") as bar:
-        analysis = analyze(gear, solver, progress=bar)
+        analysis = analyze_design(design, progress=bar)
     with progress.stage("cross-check: the envelope method, both principles"):
         agreement = {}
         for principle, kinematic in analysis.results.items():
@@ -282,6 +281,7 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
                                                          "build.log"]
     report = _drop_seconds({
         "design": design_to_mapping(design),
+        "design_units": design_units(design_to_mapping(design)),
         "units": {"length": "mm", "angle": "deg", "clearance": "um", "area": "mm^2",
                   "volume": "mm^3"},
         "solve": solutions,
