@@ -85,10 +85,7 @@ class FreeCADObject:
     display_mode: str = "Flat Lines"
 
     def __post_init__(self) -> None:
-        if not (self.name.replace("_", "a").isalnum() and self.name[:1].isalpha()
-                and self.name.isascii()):
-            raise ValueError(f"FreeCAD object name {self.name!r}: letters, digits and _ only, "
-                             "starting with a letter")
+        _check_name(self.name)
         if (self.shape is None) == (self.link is None):
             raise ValueError(f"FreeCAD object {self.name!r}: give a shape or a link, not both")
         if self.display_mode not in _DISPLAY_MODES:
@@ -104,6 +101,15 @@ class FreeCADGroup:
     label: str
     members: tuple[str, ...]
     visible: bool = True
+
+    def __post_init__(self) -> None:
+        _check_name(self.name)
+
+
+def _check_name(name: str) -> None:
+    if not (name.replace("_", "a").isalnum() and name[:1].isalpha() and name.isascii()):
+        raise ValueError(f"FreeCAD object name {name!r}: letters, digits and _ only, "
+                         "starting with a letter")
 
 
 def packed_colour(rgb: tuple[float, float, float], transparency: float = 0.0) -> int:
@@ -272,7 +278,7 @@ def write_fcstd(path: str | Path, objects: list[FreeCADObject],
     path = Path(path)
     with zipfile.ZipFile(path, "w") as zf:
         def add(name: str, data: bytes) -> None:
-            # Level 1: the BREP text shrinks about 3.5 times, in a third of level 6's time.
+            # Level 1: the BREP text shrinks 4 times (level 6: 5 times, in 4 times as long).
             zf.writestr(zipfile.ZipInfo(name, _STAMP), data, zipfile.ZIP_DEFLATED, 1)
 
         add("Document.xml", document.encode("utf-8"))

@@ -92,8 +92,8 @@ def interfering_assembly(tmp_path_factory):
 def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
     """ONE FreeCAD GUI session (tests/freecad_gui.py) over the files FreeCAD users open: the
     reference build's assembly.FCStd (default preferences), assembly.step (STEP compound merge
-    off), both BREP and both part STEP files, and the interfering assembly.FCStd (opened) and
-    assembly.step (read), with screenshots. {task name: the script's result}; fails, not
+    off), both BREP and both part STEP files, and the interfering assembly.FCStd, with
+    screenshots. {task name: the script's result}; fails, not
     skips, without FreeCAD in CI."""
     import os
 
@@ -112,7 +112,7 @@ def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
         "document": {"kind": "document", "path": str(out / "assembly.FCStd"),
                      "shots": [dict(shot, png=str(folder / "reference.png"))]},
         "step": {"kind": "step", "path": str(out / "assembly.step"), "compound_merge": False,
-                 "shots": [dict(shot, png=str(folder / "reference_step.png"))]},
+                 "validity": True, "shots": [dict(shot, png=str(folder / "reference_step.png"))]},
         "interfering": {"kind": "document", "path": str(thick),
                         "shots": [dict(shot, png=str(folder / "interfering.png"), view="top",
                                        focus="overlap_1", span_mm=3.0)]},
@@ -120,6 +120,5 @@ def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
     for name in ("flexspline", "circular_spline"):
         for suffix in ("brep", "step"):
             tasks[f"{name}.{suffix}"] = {"kind": "shape", "path": str(out / f"{name}.{suffix}")}
-    tasks["interfering.step"] = {"kind": "shape", "path": str(interfering_assembly[3].path)}
     results = run_freecad(list(tasks.values()), folder)
     return dict(zip(tasks, results))

@@ -10,6 +10,9 @@ The job (JSON, path in $SW_FREECAD_JOB) is a list of tasks, done in order in thi
   given (Mod/Import/hSTEP ReadShapeCompoundMode);
 * ``{"kind": "shape", "path": P}``: Part.read of a BREP or STEP file.
 
+``"validity": true`` on a document or step task also runs BRepCheck on every solid (always on
+a shape task).
+
 A shot is ``{"png": PATH, "width": W, "height": H, "view": "isometric" | "top",
 "focus": LABEL-PREFIX or null, "span_mm": S}``: the 3D view fitted to everything, or, with a
 focus, looking down on the first object whose label starts with it, S mm across.
@@ -27,23 +30,28 @@ import time
 import traceback
 
 
-def _topology(shape):
+def _topology(shape, validity=True):
+    """Per solid: shells, faces, smallest face, end-face wires, volume and (when asked:
+    BRepCheck takes 2 s on the deformed FS) validity."""
     solids = []
     for solid in shape.Solids:
-        planes = [f for f in solid.Faces if f.Surface.TypeId == "Part::GeomPlane"
-                  and abs(abs(f.Surface.Axis.z) - 1.0) < 1e-9]
-        levels = [f.Surface.Position.z for f in planes]
-        low, high = (min(levels), max(levels)) if levels else (0.0, 0.0)
+        faces = solid.Faces
+        planes = []                                     # (z, wires) of planes normal to z
+        for face in faces:
+            surface = face.Surface
+            if surface.TypeId == "Part::GeomPlane" and abs(abs(surface.Axis.z) - 1.0) < 1e-9:
+                planes.append((surface.Position.z, len(face.Wires)))
+        levels = [z for z, _ in planes] or [0.0]
         solids.append({
-            "shells": len(solid.Shells), "faces": len(solid.Faces),
-            "smallest_face_area": min(f.Area for f in solid.Faces),
-            "end_face_wires": [[len(f.Wires) for f in planes
-                                if abs(f.Surface.Position.z - z) < 1e-7] for z in (low, high)],
-            "volume": solid.Volume, "valid": solid.isValid()})
+            "shells": len(solid.Shells), "faces": len(faces),
+            "smallest_face_area": min(face.Area for face in faces),
+            "end_face_wires": [[w for z, w in planes if abs(z - level) < 1e-7]
+                               for level in (min(levels), max(levels))],
+            "volume": solid.Volume, "valid": solid.isValid() if validity else None})
     return solids
 
 
-def _describe(doc):
+def _describe(doc, validity):
     objects = []
     for obj in doc.Objects:
         entry = {"name": obj.Name, "label": obj.Label, "type": obj.TypeId}
@@ -63,10 +71,10 @@ def _describe(doc):
                 1 if obj.Placement.Rotation.Axis.z >= 0 else -1)
         if hasattr(obj, "Group"):
             entry["group"] = [member.Name for member in obj.Group]
-        shape = getattr(obj, "Shape", None)
-        if shape is not None and not shape.isNull() and obj.TypeId != "App::Link":
-            entry["valid"] = shape.isValid()
-            entry["solids"] = _topology(shape)
+        # A link's Shape is a transformed copy of its object's: not asked for.
+        shape = getattr(obj, "Shape", None) if obj.TypeId == "Part::Feature" else None
+        if shape is not None and not shape.isNull():
+            entry["solids"] = _topology(shape, validity)
         objects.append(entry)
     return objects
 
@@ -115,8 +123,9 @@ def _run(job):
                 import Part
 
                 shape = Part.read(path)
-                entry.update(valid=shape.isValid(), volume=shape.Volume,
-                             solids=_topology(shape))
+                solids = _topology(shape)
+                entry.update(valid=all(s["valid"] for s in solids), volume=shape.Volume,
+                             solids=solids)
             else:
                 if kind == "document":
                     doc = App.openDocument(path)
@@ -129,7 +138,9 @@ def _run(job):
                     ImportGui.insert(path, doc.Name)
                     doc.recompute()
                 _process()
-                entry["objects"] = _describe(doc)
+                entry["open_seconds"] = time.perf_counter() - started
+                entry["objects"] = _describe(doc, bool(task.get("validity", False)))
+                entry["describe_seconds"] = time.perf_counter() - started
                 entry["shots"] = [_shot(doc, spec) for spec in task.get("shots", [])]
                 App.closeDocument(doc.Name)
         except Exception:

@@ -41,8 +41,8 @@ def test_assembly_step_holds_named_coloured_products(assembly):
     """The STEP text itself: one PRODUCT per part and per overlap region, under its name,
     and their colours (overlaps red).
 
-    (FreeCAD reads this file in the slow test of tests/test_freecad_gui.py; the reference
-    build's assembly.step in its default session.)
+    (FreeCAD imports the reference build's assembly.step in tests/test_freecad_gui.py, and
+    an interfering build's, overlap solids and all, in its slow test.)
     """
     written, report = assembly
     regions = report.overlap_regions(written.angle)

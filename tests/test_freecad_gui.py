@@ -48,7 +48,7 @@ def test_document_opens_with_named_coloured_objects(freecad_session):
     assert (cs["type"], fs["type"]) == ("Part::Feature", "Part::Feature")
     assert _colour(cs) == CS and cs["DiffuseColor"] == [[0.6, 0.6, 0.651]]
     assert _colour(fs) == FS and fs["DiffuseColor"] == [[0.2, 0.502, 0.902]]
-    assert cs["visible"] and fs["visible"] and cs["valid"] and fs["valid"]
+    assert cs["visible"] and fs["visible"]
     _one_clean_ring(cs)
     _one_clean_ring(fs)
     # No overlap in the reference gear: no red object.
@@ -81,7 +81,7 @@ def test_interfering_document_shows_red_overlap_solids(freecad_session, interfer
     overlaps = [o for label, o in objects.items() if label.startswith("overlap_")]
     assert len(overlaps) == written.overlaps > 10
     for entry in overlaps:
-        assert _colour(entry) == RED and entry["valid"]
+        assert _colour(entry) == RED
         (solid,) = entry["solids"]
         assert solid["shells"] == 1 and solid["smallest_face_area"] > 1e-6
     (png,) = freecad_session["interfering"]["shots"]
@@ -96,6 +96,7 @@ def test_step_with_compound_merge_off_keeps_names_colours_and_the_ring(freecad_s
     assert _colour(cs) == CS and _colour(fs) == FS
     _one_clean_ring(cs)
     _one_clean_ring(fs)            # issue 17: was two shells, a disc with a void
+    assert cs["solids"][0]["valid"] and fs["solids"][0]["valid"]
     (png,) = freecad_session["step"]["shots"]
     pixels = colour_pixels(png, COLOURS)
     assert pixels["circular_spline"] > 40_000 and pixels["flexspline"] > 10_000
@@ -113,20 +114,11 @@ def test_brep_and_step_files_open_with_equal_volumes(freecad_session):
         assert brep["volume"] == pytest.approx(step["volume"], rel=1e-9)
 
 
-def test_interfering_step_reads_as_valid_solids(freecad_session, interfering_assembly):
-    """Part.read of the interfering assembly.step: the CS, the FS and every overlap solid,
-    each valid, the FS one shell."""
-    entry = freecad_session["interfering.step"]
-    assert "error" not in entry, entry.get("error")
-    solids = entry["solids"]
-    assert entry["valid"] and len(solids) == 2 + interfering_assembly[3].overlaps
-    assert all(s["valid"] and s["shells"] == 1 for s in solids)
-
-
 @pytest.mark.slow
 def test_interfering_build_in_freecad(tmp_path):
     """`strainwave build --set circular_spline.flank_offset=-0.005`, then FreeCAD opens its
-    assembly.FCStd and its assembly.step (compound merge off, 96 overlap solids, 25 MB)."""
+    assembly.FCStd and imports its assembly.step (compound merge off, 96 overlap solids,
+    25 MB): the red overlaps in both, every solid of the STEP file valid."""
     if find_freecad() is None and os.environ.get("CI") != "true":
         pytest.skip("freecad or xvfb-run not found (apt-get install freecad xvfb)")
     out = tmp_path / "thick"
@@ -139,14 +131,21 @@ def test_interfering_build_in_freecad(tmp_path):
         [{"kind": "document", "path": str(out / "assembly.FCStd"),
           "shots": [dict(shot, png=str(tmp_path / "document.png"))]},
          {"kind": "step", "path": str(out / "assembly.step"), "compound_merge": False,
-          "shots": [dict(shot, png=str(tmp_path / "step.png"))]}], tmp_path / "gui",
-        timeout=900)
+          "validity": True, "shots": [dict(shot, png=str(tmp_path / "step.png"))]}],
+        tmp_path / "gui", timeout=900)
+    counts = []
     for result in results:
         objects = _objects(result)
         overlaps = [o for label, o in objects.items() if label.startswith("overlap_")]
+        counts.append(len(overlaps))
         assert len(overlaps) > 10 and all(_colour(o) == RED for o in overlaps)
         assert _colour(objects["flexspline_deformed"]) == FS
         _one_clean_ring(objects["flexspline_deformed"])
         (png,) = result["shots"]
         pixels = colour_pixels(png, COLOURS)
         assert min(pixels.values()) > 30, pixels
+    assert counts[0] == counts[1]
+    step = _objects(results[1])
+    solids = [s for o in step.values() if o["type"] == "Part::Feature" for s in o["solids"]]
+    assert len(solids) == 2 + counts[1] and all(s["valid"] and s["shells"] == 1
+                                               for s in solids)
