@@ -14,8 +14,10 @@ The job (JSON, path in $SW_FREECAD_JOB) is a list of tasks, done in order in thi
 a shape task).
 
 A shot is ``{"png": PATH, "width": W, "height": H, "view": "isometric" | "top",
-"focus": LABEL-PREFIX or null, "span_mm": S}``: the 3D view fitted to everything, or, with a
-focus, looking down on the first object whose label starts with it, S mm across.
+"focus": LABEL-PREFIX or null, "span_mm": S, "hide": [LABEL-PREFIX, ...]}``: the 3D view
+fitted to everything, or, with a focus, looking down on the first object whose label starts
+with it, S mm across; the objects named in ``hide`` hidden for this shot (as a user hides
+them with Space).
 
 For every object: name, label, type, visibility, its view's colours and display mode, and for
 shapes the volume, validity and per solid the shells, the smallest face area and the wire
@@ -98,6 +100,15 @@ def _shot(doc, spec):
     else:
         view.viewIsometric()
     view.fitAll()
+    hidden = [o for o in doc.Objects if o.ViewObject is not None
+              and any(o.Label.startswith(prefix) for prefix in spec.get("hide", []))]
+    # A STEP import shows its parts through an App::LinkGroup: hide them there too.
+    groups = [o for o in doc.Objects if o.TypeId == "App::LinkGroup"]
+    for obj in hidden:
+        obj.ViewObject.Visibility = False
+        for group in groups:
+            if obj in group.ElementList:
+                group.setElementVisible(obj.Name, False)
     focus = spec.get("focus")
     if focus:
         target = next(o for o in doc.Objects if o.Label.startswith(focus))
@@ -107,6 +118,11 @@ def _shot(doc, spec):
         camera.height.setValue(float(spec.get("span_mm", 1.0)))
     _process()
     view.saveImage(spec["png"], int(spec["width"]), int(spec["height"]), "White")
+    for obj in hidden:
+        obj.ViewObject.Visibility = True
+        for group in groups:
+            if obj in group.ElementList:
+                group.setElementVisible(obj.Name, True)
     return spec["png"]
 
 

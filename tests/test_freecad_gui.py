@@ -127,11 +127,16 @@ def test_interfering_build_in_freecad(tmp_path):
                           capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr[-2000:]
     shot = {"width": 900, "height": 900, "view": "top", "focus": "overlap_1", "span_mm": 3.0}
+    # FreeCAD's STEP import takes the faces' colours, not the edges': the red faces lie on
+    # the faces of both parts and lose to them, so the second STEP shot hides the parts and
+    # comes 10 times closer (a 5 um sliver is 1.5 px wide at 3 mm, under its black edges).
+    alone = dict(shot, png=str(tmp_path / "step_overlaps.png"), span_mm=0.3,
+                 hide=["circular_spline", "flexspline"])
     results = run_freecad(
         [{"kind": "document", "path": str(out / "assembly.FCStd"),
           "shots": [dict(shot, png=str(tmp_path / "document.png"))]},
          {"kind": "step", "path": str(out / "assembly.step"), "compound_merge": False,
-          "validity": True, "shots": [dict(shot, png=str(tmp_path / "step.png"))]}],
+          "validity": True, "shots": [dict(shot, png=str(tmp_path / "step.png")), alone]}],
         tmp_path / "gui", timeout=900)
     counts = []
     for result in results:
@@ -141,10 +146,12 @@ def test_interfering_build_in_freecad(tmp_path):
         assert len(overlaps) > 10 and all(_colour(o) == RED for o in overlaps)
         assert _colour(objects["flexspline_deformed"]) == FS
         _one_clean_ring(objects["flexspline_deformed"])
-        (png,) = result["shots"]
-        pixels = colour_pixels(png, COLOURS)
-        assert min(pixels.values()) > 30, pixels
     assert counts[0] == counts[1]
+    document, step, overlaps_only = (colour_pixels(png, COLOURS) for png in
+                                     (*results[0]["shots"], *results[1]["shots"]))
+    assert min(document.values()) > 30, document
+    assert step["circular_spline"] > 10_000 and step["flexspline"] > 10_000
+    assert overlaps_only["overlap"] > 30 and overlaps_only["flexspline"] == 0
     step = _objects(results[1])
     solids = [s for o in step.values() if o["type"] == "Part::Feature" for s in o["solids"]]
     assert len(solids) == 2 + counts[1] and all(s["valid"] and s["shells"] == 1
