@@ -5,8 +5,8 @@
 * ``flexspline_deformed`` (blue): the FS tooth ring deformed at the worst WG angle of the
   check (or a chosen one), one shell with annular end faces
   (:func:`~strainwave.cad.deformed_flexspline.deformed_flexspline_solid`);
-* ``overlap_1``, ``overlap_2``, ... (red): each 2D overlap region of the check at that angle,
-  extruded over the band both parts share;
+* ``overlap_1``, ``overlap_2``, ... (red): each 2D overlap region of the check at that angle
+  (of 1e-6 mm^2 or more), extruded over the band both parts share;
 * in ``assembly.FCStd`` only, a hidden group ``flexspline_steps`` with the FS at 12 more WG
   angles over one lobe, a whole number of CS pitches apart (k 360/z2 deg after the worst
   angle): there the deformed ring is the same solid turned by the WG angle difference, so
@@ -31,6 +31,7 @@ import numpy as np
 
 from strainwave.cad.assembly import overlap_solids
 from strainwave.cad.deformed_flexspline import deformed_flexspline_solid, repeats_by_turning
+from strainwave.cad.topology import MIN_FACE_AREA
 
 from .freecad_document import FreeCADGroup, FreeCADObject, write_fcstd
 
@@ -84,7 +85,10 @@ def assembly_solids(model, regions, circular_spline, angle: float, bore_radius: 
         When a solid cannot be made.
     """
     flexspline = deformed_flexspline_solid(model, angle, bore_radius, face_width)
-    overlaps = overlap_solids([region.contours for region in regions], band_width)
+    # A region smaller than the smallest face a written solid may have (1 um x 1 um) is left
+    # out: it could not be seen, and its end faces would break that rule.
+    kept = [region.contours for region in regions if region.area >= MIN_FACE_AREA]
+    overlaps = overlap_solids(kept, band_width)
     angles = step_angles(angle, model.gear.circular_spline_teeth, count)
     repeats = repeats_by_turning(model, angle, angles)
     return AssemblySolids(angle=float(angle), circular_spline=circular_spline,

@@ -75,3 +75,28 @@ def test_overlap_solids_are_the_2d_overlaps_over_the_width(checked):
     area = sum(r.area for r in regions)
     assert sum(s.volume for s in solids) == pytest.approx(area * report.face_width, rel=5e-3)
     assert all(s.is_valid for s in solids)
+
+
+def test_overlap_regions_under_the_smallest_face_area_are_left_out(checked):
+    """A 0.7 um square overlap (4.9e-7 mm^2) would give end faces below the 1e-6 mm^2 the
+    topology rule allows (negative control); the assembly leaves it out, keeps the rest."""
+    import numpy as np
+
+    from strainwave.cad.assembly import overlap_solids
+    from strainwave.cad.interference import OverlapRegion
+    from strainwave.cad.topology import solid_topology, topology_problems
+    from strainwave.export.assembly_document import assembly_solids
+
+    design, parts, report = checked
+    theta = math.radians(7.5)
+    side = 0.7e-3
+    square = np.array([[0.0, 25.8], [side, 25.8], [side, 25.8 + side], [0.0, 25.8 + side]])
+    tiny = OverlapRegion(fs_tooth=0, cs_tooth=0, area=side * side, contours=(square,))
+    (alone,) = overlap_solids([tiny.contours], report.face_width)
+    assert any("below 1e-06 mm^2" in p for p in topology_problems(solid_topology(alone), None))
+    big = report.overlap_regions(theta)[0]
+    fs_dims = design.flexspline.resolve(GEAR)
+    solids = assembly_solids(report.model, [big, tiny], parts[1].solid, theta,
+                             fs_dims.bore_radius, fs_dims.face_width, report.face_width)
+    assert len(solids.overlaps) == 1
+    assert solids.overlaps[0].volume == pytest.approx(big.area * report.face_width, rel=5e-3)
