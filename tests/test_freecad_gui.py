@@ -42,6 +42,22 @@ def _one_clean_ring(entry, end_wires: int = 2) -> None:
     assert solid["smallest_face_area"] > 1e-6
 
 
+def test_pixels_are_counted_by_colour_shaded_or_not(tmp_path):
+    """The counter itself, on a picture with known blocks: each part colour lit and in shade,
+    red, the white background, black edges and a colour none of them is (not counted)."""
+    import matplotlib.image
+    import numpy as np
+
+    blocks = [(CS, 1.0, 100), (CS, 0.5, 50), (FS, 1.0, 80), (FS, 0.6, 40), (RED, 0.8, 30),
+              ((1.0, 1.0, 1.0), 1.0, 200), ((0.0, 0.0, 0.0), 1.0, 70), ((0.1, 0.9, 0.1), 1.0, 60)]
+    rows = np.vstack([np.tile(np.array(rgb) * light, (count, 1)) for rgb, light, count in blocks])
+    image = np.repeat(rows[:, None, :], 10, axis=1)          # every block 10 px wide
+    png = tmp_path / "blocks.png"
+    matplotlib.image.imsave(png, image)
+    assert colour_pixels(png, COLOURS) == {"circular_spline": 1500, "flexspline": 1200,
+                                           "overlap": 300}
+
+
 def test_document_opens_with_named_coloured_objects(freecad_session):
     objects = _objects(freecad_session["document"])
     cs, fs = objects["circular_spline"], objects["flexspline_deformed"]
