@@ -112,7 +112,7 @@ def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
         "document": {"kind": "document", "path": str(out / "assembly.FCStd"),
                      "shots": [dict(shot, png=str(folder / "reference.png"))]},
         "step": {"kind": "step", "path": str(out / "assembly.step"), "compound_merge": False,
-                 "validity": True, "shots": [dict(shot, png=str(folder / "reference_step.png"))]},
+                 "shots": [dict(shot, png=str(folder / "reference_step.png"))]},
         "interfering": {"kind": "document", "path": str(thick),
                         "shots": [dict(shot, png=str(folder / "interfering.png"), view="top",
                                        focus="overlap_1", span_mm=3.0)]},

@@ -112,7 +112,7 @@ def test_step_with_compound_merge_off_keeps_names_colours_and_the_ring(freecad_s
     assert _colour(cs) == CS and _colour(fs) == FS
     _one_clean_ring(cs)
     _one_clean_ring(fs)            # issue 17: was two shells, a disc with a void
-    assert cs["solids"][0]["valid"] and fs["solids"][0]["valid"]
+    # (BRepCheck of both, 4 s in FreeCAD, in the slow test's import.)
     (png,) = freecad_session["step"]["shots"]
     pixels = colour_pixels(png, COLOURS)
     assert pixels["circular_spline"] > 40_000 and pixels["flexspline"] > 10_000
