@@ -16,10 +16,11 @@ import numpy as np
 from build123d import Edge, Face, Solid, Vector, Wire, extrude
 
 from strainwave.profiles import DeformationModel, DesignError
+from strainwave.profiles.planar import rotation_matrix, signed_area
 
-from .interference import place_fs_teeth_points
-from .outline import Arc, Line, _rotation, flexspline_outline
-from .solids import _edge
+from .outline import Arc, Line, flexspline_outline
+from .placement import ring_points, tooth_frames
+from .solids import segment_edge
 
 __all__ = ["deformed_flexspline_solid", "overlap_solids"]
 
@@ -38,20 +39,17 @@ def deformed_flexspline_solid(model: DeformationModel, theta: float, bore_radius
     z1 = gear.flexspline_teeth
     tooth = flexspline_outline(gear).segments[:8]
     lift = np.array([0.0, gear.neutral_radius])
-    # Where each tooth frame goes: the origin and the +x axis of the tooth frame, placed.
-    origin = place_fs_teeth_points(model, theta, 2 * math.pi * np.arange(z1) / z1, np.zeros(2))
-    axis = place_fs_teeth_points(model, theta, 2 * math.pi * np.arange(z1) / z1,
-                                 np.array([1.0, 0.0]))
+    # Where each tooth frame goes: its origin and the direction of its +x axis.
+    origin, axis = tooth_frames(model, theta, np.arange(z1)).axes()
     segments = []
     for j in range(z1):
-        turn = math.atan2(*(axis[j] - origin[j])[::-1])
-        rotation = _rotation(turn)
+        rotation = rotation_matrix(math.atan2(axis[j, 1], axis[j, 0]))
         # Tooth 0 of the ring sits at its neutral point (0, r_m): into its tooth frame first.
         shift = origin[j] - rotation @ lift
         segments.extend(_moved(seg, rotation, shift) for seg in tooth)
     edges = []
     for k, seg in enumerate(segments):
-        edges.append(_edge(seg))
+        edges.append(segment_edge(seg))
         following = segments[(k + 1) % len(segments)]
         gap = float(np.hypot(*(following.start - seg.end)))
         if gap > 1e-9:
@@ -60,8 +58,8 @@ def deformed_flexspline_solid(model: DeformationModel, theta: float, bore_radius
     if not outer.is_closed:
         raise DesignError("the deformed FS section does not close into one wire")
     n = 4 * z1
-    bore = place_fs_teeth_points(model, theta, 2 * math.pi * np.arange(n) / n,
-                                 np.array([0.0, bore_radius - gear.neutral_radius]))
+    bore = ring_points(model, theta, 2 * math.pi * np.arange(n) / n,
+                       np.array([0.0, bore_radius - gear.neutral_radius]))
     inner = Wire([Edge.make_spline([Vector(x, y, 0.0) for x, y in bore], periodic=True)])
     face = Face(outer, [inner])
     return Solid(extrude(face, face_width).wrapped)
@@ -80,18 +78,11 @@ def _clean_polygon(points: np.ndarray, spacing: float = 1e-6) -> np.ndarray:
     return points[keep]
 
 
-def _area(poly: np.ndarray) -> float:
-    if len(poly) < 3:
-        return 0.0
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
-
-
 def overlap_solids(regions, face_width: float, simplify: float = 5e-5) -> list[Solid]:
     """Extrude overlap regions into solids from z = 0 to ``face_width`` (mm) for the assembly.
 
     ``regions``: one sequence of closed contours (n, 2) per region, the outside first, any
-    others holes (as :class:`~strainwave.cad.interference.OverlapRegion` holds them). Each is
+    others holes (as :class:`~strainwave.cad.clearance.OverlapRegion` holds them). Each is
     first simplified to within ``simplify`` mm (default 0.05 um, a tenth of the default
     interference tolerance): the 5 um samples of a flank sliver would otherwise give some
     80 side faces per region and tens of MB of STEP for a visual check; the area moves by
@@ -125,7 +116,7 @@ def _extruded(section: manifold3d.CrossSection, face_width: float) -> list[Solid
     for piece in section.decompose():
         # Outside first: the contour of the largest area.
         loops = sorted((_clean_polygon(c) for c in piece.to_polygons()),
-                       key=lambda c: -abs(_area(c)))
+                       key=lambda c: -abs(signed_area(c)))
         loops = [loop for loop in loops if len(loop) >= 3]
         if not loops:
             continue

@@ -1,9 +1,8 @@
 """3D interference on the meshes of the exported parts (manifold3d).
 
-The CS mesh is the triangulation of the built circular-spline solid made by the very mesher
-call of :func:`strainwave.export.cad_files.write_stl` (``BRepMesh_IncrementalMesh`` with the
-design's absolute chordal and angular tolerances, after dropping any older mesh), so its
-triangles are the ones the STL file holds, read here in float64. A binary STL stores float32:
+The CS mesh is the triangulation of the built circular-spline solid that the STL file holds
+(:func:`strainwave.cad.meshing.mesh_part`, the design's absolute chordal and angular
+tolerances), read in float64 (:meth:`strainwave.cad.meshing.MeshedSolid.triangles`). A binary STL stores float32:
 at r = 33 mm (the CS outside) one float32 step is 3.8e-6 mm, a rounding of at most 1.9 nm,
 250 times below the 0.5 um interference tolerance, so the file would give the same answer to
 nanometres; float64 is kept because the FS vertices are moved by the deformation and the
@@ -16,8 +15,8 @@ might overlap beyond the FS face width is the cup or hat body, whose outside is 
 circle; even at the major axis that stays below the CS tip circle
 (:func:`~strainwave.cad.outline.circular_spline_outline` refuses a CS tip that does not clear
 it), so leaving it out loses nothing. Every band vertex is moved by the rigid placement of
-the FS tooth whose sector (+-pi/z1 about the tooth axis) holds it, the placement the 2D check
-and :func:`~strainwave.cad.assembly.deformed_flexspline_solid` use; z is unchanged (the
+the FS tooth whose sector (+-pi/z1 about the tooth axis) holds it
+(:func:`strainwave.cad.placement.tooth_frames`, as for the 2D check and the assembly); z is unchanged (the
 paper's plane model: a straight ring, no coning). The topology is unchanged, so the moved
 mesh is still a closed manifold: per WG angle only the FS vertices move and one boolean runs
 against the CS manifold built once.
@@ -32,27 +31,17 @@ exact CS) 24 %, and 1 % with a 2 deg angular tolerance.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import manifold3d
 import numpy as np
-from OCP.BRep import BRep_Tool
-from OCP.BRepMesh import BRepMesh_IncrementalMesh
-from OCP.BRepTools import BRepTools
-from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED
-from OCP.TopExp import TopExp_Explorer
-from OCP.TopLoc import TopLoc_Location
-from OCP.TopoDS import TopoDS
-
 from strainwave.profiles import DeformationModel, DesignError, GearParams
-from strainwave.profiles.swept import polar_angle
+from strainwave.profiles.planar import polar_angle, rotate
 
-from .interference import place_fs_teeth
-from .solids import PartSolid
+from .placement import tooth_frames
 
-__all__ = ["PartMesh", "triangulate", "MeshOverlap", "MeshInterference", "mesh_interference",
-           "manifold_volume"]
+__all__ = ["PartMesh", "closed_manifold", "manifold_volume", "MeshOverlap", "MeshInterference",
+           "mesh_interference"]
 
 
 @dataclass(frozen=True)
@@ -64,7 +53,7 @@ class PartMesh:
     triangles: np.ndarray
 
     def manifold(self) -> manifold3d.Manifold:
-        return _manifold(self.vertices, self.triangles, "mesh")
+        return closed_manifold(self.vertices, self.triangles, "mesh")
 
 
 def manifold_volume(solid: manifold3d.Manifold) -> float:
@@ -77,75 +66,16 @@ def manifold_volume(solid: manifold3d.Manifold) -> float:
     return math.fsum(np.einsum("ij,ij->i", a, np.cross(b, c)).tolist()) / 6.0
 
 
-def _manifold(vertices: np.ndarray, triangles: np.ndarray, what: str) -> manifold3d.Manifold:
+def closed_manifold(vertices: np.ndarray, triangles: np.ndarray,
+                    what: str) -> manifold3d.Manifold:
+    """A manifold3d Manifold of the mesh (float64); DesignError naming ``what`` when it is
+    not a closed manifold."""
     mesh = manifold3d.Mesh64(vert_properties=np.ascontiguousarray(vertices, dtype=np.float64),
                              tri_verts=np.ascontiguousarray(triangles, dtype=np.uint64))
     solid = manifold3d.Manifold(mesh)
     if solid.status() != manifold3d.Error.NoError:
         raise DesignError(f"the {what} is not a closed manifold mesh ({solid.status().name})")
     return solid
-
-
-def triangulate(solid, tolerance: float, angular_tolerance: float) -> PartMesh:
-    """The triangulation of ``solid`` that :func:`~strainwave.export.cad_files.write_stl`
-    writes for these tolerances (mm, rad), in float64, with each face's nodes merged into one
-    closed mesh.
-
-    OCCT meshes every edge once for both of its faces, so the faces' nodes on a shared edge
-    are the same points bit for bit and exact equality merges them.
-
-    Examples
-    --------
-    >>> from build123d import Box
-    >>> mesh = triangulate(Box(1, 2, 3), 1e-3, 0.1)
-    >>> len(mesh.vertices), len(mesh.triangles), round(mesh.manifold().volume(), 9)
-    (8, 12, 6.0)
-    """
-    topo = getattr(solid, "wrapped", solid)
-    BRepTools.Clean_s(topo)            # as write_stl: never reuse a mesh made otherwise
-    mesher = BRepMesh_IncrementalMesh(topo, tolerance, False, angular_tolerance, True)
-    if not mesher.IsDone():
-        raise DesignError("OCCT could not mesh the solid")
-    points, faces, offset = [], [], 0
-    explorer = TopExp_Explorer(topo, TopAbs_FACE)
-    while explorer.More():
-        face = TopoDS.Face(explorer.Current())
-        location = TopLoc_Location()
-        triangulation = BRep_Tool.Triangulation_s(face, location)
-        if triangulation is None:
-            raise DesignError("OCCT left a face of the solid without triangles")
-        move = location.Transformation()
-        n = triangulation.NbNodes()
-        nodes = [triangulation.Node(i).Transformed(move) for i in range(1, n + 1)]
-        points.append(np.array([(p.X(), p.Y(), p.Z()) for p in nodes]))
-        tri = np.array([triangulation.Triangle(i).Get()
-                        for i in range(1, triangulation.NbTriangles() + 1)]) - 1 + offset
-        # A reversed face's triangles are wound for the underlying surface: flip them so that
-        # all face outwards (StlAPI_Writer does the same).
-        faces.append(tri[:, ::-1] if face.Orientation() == TopAbs_REVERSED else tri)
-        offset += n
-        explorer.Next()
-    # OCCT's node positions vary by an ulp from process to process (and manifold3d's results
-    # with them, in the last digits): snapped to a 1e-9 mm grid, the mesh is the same on
-    # every run. np.unique then merges the nodes that faces share.
-    snapped = np.round(np.vstack(points) / _GRID) * _GRID
-    vertices, index = np.unique(snapped, axis=0, return_inverse=True)
-    return PartMesh(vertices=vertices,
-                    triangles=_canonical(index.reshape(-1)[np.vstack(faces)]))
-
-
-#: Grid (mm) the mesh vertices are snapped to; far below any tolerance of the check.
-_GRID = 1e-9
-
-
-def _canonical(triangles: np.ndarray) -> np.ndarray:
-    """The triangles in one order whatever order OCCT produced them in (it walks maps keyed
-    by memory addresses, so the order changes from process to process, and manifold3d's
-    booleans then differ in the last digits): each triangle starts at its smallest vertex
-    index (a rotation: the winding is kept), and the rows are sorted."""
-    shift = np.argmin(triangles, axis=1)
-    rolled = triangles[np.arange(len(triangles))[:, None], (shift[:, None] + np.arange(3)) % 3]
-    return rolled[np.lexsort(rolled.T[::-1])]
 
 
 @dataclass(frozen=True)
@@ -179,8 +109,6 @@ class MeshInterference:
         ``flexspline_band`` (after trimming) triangle counts.
     tolerance, angular_tolerance : float
         The STL tolerances of the meshes (mm, rad).
-    seconds : float
-        Time to triangulate, merge and trim (s).
     """
 
     def __init__(self, gear: GearParams, fs_band: PartMesh, cs: PartMesh,
@@ -192,7 +120,6 @@ class MeshInterference:
         self.band = band
         self.tolerance = tolerance
         self.angular_tolerance = angular_tolerance
-        self.seconds = 0.0               # set-up time (s), filled in by mesh_interference
         self.triangles = {"circular_spline": len(cs.triangles), "flexspline": fs_triangles,
                           "flexspline_band": len(fs_band.triangles)}
         z1 = gear.flexspline_teeth
@@ -202,23 +129,21 @@ class MeshInterference:
         self._z = vertices[:, 2]
         self._tooth = np.remainder(np.rint(polar_angle(vertices[:, :2]) / pitch), z1).astype(int)
         # Into the frame of that tooth: turn it back onto +Y, origin on the neutral layer.
-        c, s = np.cos(-self._tooth * pitch), np.sin(-self._tooth * pitch)
-        x, y = vertices[:, 0], vertices[:, 1]
-        self._local = np.c_[c * x - s * y, s * x + c * y - gear.neutral_radius]
+        self._local = (rotate(vertices[:, :2], -self._tooth * pitch)
+                       - np.array([0.0, gear.neutral_radius]))
 
     def deformed_fs(self, model: DeformationModel, theta: float,
                     fs_rotation: float = 0.0) -> tuple[manifold3d.Manifold, np.ndarray]:
         """The FS band at WG angle ``theta`` (CS frame) and the polar angle of every placed
         tooth axis (rad)."""
         z1 = self.gear.flexspline_teeth
-        frame = np.array([[0.0, 0.0], [1.0, 0.0]])          # the tooth origin and +x axis
-        placed, polar = place_fs_teeth(model, theta, np.arange(z1), frame, fs_rotation)
-        origin, axis = placed[:, 0], placed[:, 1] - placed[:, 0]
+        frames = tooth_frames(model, theta, np.arange(z1), fs_rotation)
+        (origin, axis), polar = frames.axes(), frames.polar
         c, s = axis[self._tooth, 0], axis[self._tooth, 1]   # cos, sin of each tooth's turn
         x, y = self._local[:, 0], self._local[:, 1]
         moved = np.c_[c * x - s * y + origin[self._tooth, 0],
                       s * x + c * y + origin[self._tooth, 1], self._z]
-        return _manifold(moved, self._triangles, "deformed FS mesh"), polar
+        return closed_manifold(moved, self._triangles, "deformed FS mesh"), polar
 
     def overlap(self, model: DeformationModel, theta: float,
                 fs_rotation: float = 0.0) -> MeshOverlap:
@@ -240,26 +165,23 @@ class MeshInterference:
                            pieces=len(pieces))
 
 
-def mesh_interference(gear: GearParams, flexspline: PartSolid, circular_spline: PartSolid,
-                      tolerance: float, angular_tolerance: float) -> MeshInterference:
-    """Triangulate both parts with the STL tolerances (mm, rad), trim the FS to the band the
-    CS overlaps axially and build the CS manifold once.
+def mesh_interference(gear: GearParams, flexspline: PartMesh, circular_spline: PartMesh,
+                      band_top: float, tolerance: float,
+                      angular_tolerance: float) -> MeshInterference:
+    """Trim the FS mesh to the band the CS overlaps axially (0 <= z <= ``band_top``, mm) and
+    build the CS manifold once. ``tolerance`` and ``angular_tolerance`` (mm, rad) are those
+    the meshes were made with, for the record.
 
     Raises
     ------
     DesignError
-        When OCCT cannot mesh a part or a mesh is not a closed manifold.
+        When a mesh is not a closed manifold.
     """
-    started = time.perf_counter()
-    fs = triangulate(flexspline.solid, tolerance, angular_tolerance)
-    cs = triangulate(circular_spline.solid, tolerance, angular_tolerance)
-    top = min(flexspline.face_width, circular_spline.face_width)
     # Keep z <= top; the FS starts at z = 0 like the CS, so nothing lies below the band.
-    band = _manifold(fs.vertices, fs.triangles, "flexspline mesh").trim_by_plane((0, 0, -1), -top)
+    band = closed_manifold(flexspline.vertices, flexspline.triangles,
+                           "flexspline mesh").trim_by_plane((0, 0, -1), -band_top)
     mesh = band.to_mesh64()
     band_mesh = PartMesh(vertices=np.asarray(mesh.vert_properties)[:, :3].copy(),
                          triangles=np.asarray(mesh.tri_verts).astype(np.int64))
-    result = MeshInterference(gear, band_mesh, cs, len(fs.triangles), (0.0, top), tolerance,
-                              angular_tolerance)
-    result.seconds = time.perf_counter() - started
-    return result
+    return MeshInterference(gear, band_mesh, circular_spline, len(flexspline.triangles),
+                            (0.0, band_top), tolerance, angular_tolerance)

@@ -28,6 +28,7 @@ import numpy as np
 from strainwave.profiles import (ConjugateResult, ConjugationError, DCAProfile, DesignError,
                                  GearParams, ParameterError, SolverParams, solve)
 from strainwave.profiles.fitting import CSFlank
+from strainwave.profiles.planar import rotation_matrix
 from strainwave.profiles.swept import fit_active_flank
 
 from .params import CircularSplineDimensions, flexspline_root_radius, flexspline_tip_radius
@@ -41,11 +42,6 @@ _TWO_PI = 2 * math.pi
 #: Shortest flank-end gap (mm) accepted at a space bottom or a tooth tip: below it the root
 #: or tip arc would be a sliver edge.
 _MIN_LAND = 1e-3
-
-
-def _rotation(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s], [s, c]])
 
 
 _MIRROR = np.array([-1.0, 1.0])
@@ -185,12 +181,12 @@ def flexspline_outline(gear: GearParams) -> ToothedOutline:
     left = tuple(seg.transformed(identity, mirror=True).reversed() for seg in reversed(right))
     tip = Arc(np.zeros(2), tip_radius, a, a * _MIRROR, ccw=True)
     pitch = _TWO_PI / z1
-    next_root = _rotation(pitch) @ d
+    next_root = rotation_matrix(pitch) @ d
     root = Arc(np.zeros(2), root_radius, d * _MIRROR, next_root, ccw=True)
     tooth = (*right, tip, *left, root)
     segments: list[Segment] = []
     for i in range(z1):
-        rotation = _rotation(i * pitch)
+        rotation = rotation_matrix(i * pitch)
         segments.extend(seg.transformed(rotation) for seg in tooth)
     _close_loop(segments)
     return ToothedOutline(segments=tuple(segments), teeth=z1, tip_radius=tip_radius,
@@ -360,7 +356,7 @@ def circular_spline_outline(gear: GearParams, flank: CSFlank,
                              f"{reach:.6f} mm at least", "mm")
     half_pitch = math.pi / z2
     # Distance of the tip point from the tooth's centre line (polar angle -pi/z2).
-    tooth_axis = _rotation(-half_pitch) @ np.array([0.0, 1.0])
+    tooth_axis = rotation_matrix(-half_pitch) @ np.array([0.0, 1.0])
     land = float(tooth_axis[0] * tip_point[1] - tooth_axis[1] * tip_point[0])
     if land < _MIN_LAND / 2:
         raise ParameterError(key, tip_r, "the two flanks of one CS tooth would cross: the "
@@ -384,11 +380,11 @@ def circular_spline_outline(gear: GearParams, flank: CSFlank,
     left = tuple(seg.transformed(identity, mirror=True) for seg in flank_segments)
     root = Arc(np.zeros(2), root_r, root_point, root_point * _MIRROR, ccw=True)
     pitch = _TWO_PI / z2
-    tip = Arc(np.zeros(2), tip_r, tip_point * _MIRROR, _rotation(pitch) @ tip_point, ccw=True)
+    tip = Arc(np.zeros(2), tip_r, tip_point * _MIRROR, rotation_matrix(pitch) @ tip_point, ccw=True)
     space = (*right, root, *left, tip)
     segments: list[Segment] = []
     for k in range(z2):
-        rotation = _rotation(k * pitch)
+        rotation = rotation_matrix(k * pitch)
         segments.extend(seg.transformed(rotation) for seg in space)
     _close_loop(segments)
     return CircularSplineOutline(segments=tuple(segments), teeth=z2, tip_radius=float(tip_r),

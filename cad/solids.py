@@ -39,7 +39,8 @@ from .params import (CircularSplineDimensions, CircularSplineParams, FlexsplineD
                      FlexsplineParams)
 
 __all__ = ["PartSolid", "build_flexspline", "build_circular_spline", "build_parts",
-           "section_wire", "flexspline_body_profile", "revolved_volume", "bolt_hole_centres"]
+           "section_wire", "segment_edge", "flexspline_body_profile", "revolved_volume",
+           "bolt_hole_centres"]
 
 
 @dataclass(frozen=True)
@@ -75,7 +76,7 @@ class PartSolid:
         return self.section_area * self.face_width + self.body_volume
 
 
-def _edge(segment: Segment) -> Edge:
+def segment_edge(segment: Segment) -> Edge:
     """The exact B-rep edge of one outline segment, running from its start to its end."""
     start = gp_Pnt(float(segment.start[0]), float(segment.start[1]), 0.0)
     end = gp_Pnt(float(segment.end[0]), float(segment.end[1]), 0.0)
@@ -95,7 +96,7 @@ def _edge(segment: Segment) -> Edge:
 
 def section_wire(outline: ToothedOutline) -> Wire:
     """The outline as one closed wire of exact edges (one per segment)."""
-    wire = Wire([_edge(seg) for seg in outline.segments])
+    wire = Wire([segment_edge(seg) for seg in outline.segments])
     if not wire.is_closed:
         raise DesignError("the toothed section does not close into one wire")
     return wire

@@ -2,9 +2,9 @@
 
 * STEP: AP214 (``AP214IS``), millimetres, one named product per file (the part's label, e.g.
   ``flexspline``), written through an XCAF document so the name reaches the PRODUCT entity.
-* STL: binary, meshed with an *absolute* chordal deviation (mm) and an angular deviation
-  (rad). build123d's ``export_stl`` meshes with a relative deflection, which is not the
-  tolerance a design file states, hence the own mesher call here.
+* STL: binary, the triangles of :func:`strainwave.cad.meshing.mesh_part` (an *absolute*
+  chordal deviation in mm and an angular deviation in rad), the ones the 3D interference
+  check intersects.
 
 Both write to the path given; :mod:`strainwave.export.commands.build` makes the whole set
 atomic by writing into a temporary folder first.
@@ -15,8 +15,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
-from OCP.BRepMesh import BRepMesh_IncrementalMesh
-from OCP.BRepTools import BRepTools
 from OCP.IFSelect import IFSelect_ReturnStatus
 from OCP.Interface import Interface_Static
 from OCP.Message import Message, Message_Gravity
@@ -30,6 +28,8 @@ from OCP.XCAFApp import XCAFApp_Application
 from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
 from OCP.XCAFDoc import XCAFDoc_ColorType, XCAFDoc_DocumentTool
 from OCP.XSControl import XSControl_WorkSession
+
+from strainwave.cad.meshing import mesh_part
 
 __all__ = ["write_step", "write_assembly_step", "write_stl", "STEP_SCHEMA"]
 
@@ -98,24 +98,23 @@ def _write_xcaf(parts, path: str | Path, name: str) -> Path:
 
 def write_stl(shape, path: str | Path, tolerance: float, angular_tolerance: float) -> Path:
     """Mesh ``shape`` with an absolute chordal deviation ``tolerance`` (mm) and
-    ``angular_tolerance`` (rad) and write it as a binary STL.
+    ``angular_tolerance`` (rad) (:func:`~strainwave.cad.meshing.mesh_part`) and write it as a
+    binary STL.
 
     OCCT meshes shared edges once for both faces, so the facets of a valid solid meet
     vertex to vertex: the STL is watertight.
 
     Raises
     ------
+    DesignError
+        When OCCT cannot mesh the shape.
     OSError
-        When meshing fails or the file cannot be written.
+        When the file cannot be written.
     """
-    topo = getattr(shape, "wrapped", shape)
     path = Path(path)
-    BRepTools.Clean_s(topo)   # drop any coarser mesh left on the shape
-    mesh = BRepMesh_IncrementalMesh(topo, tolerance, False, angular_tolerance, True)
-    if not mesh.IsDone():
-        raise OSError(f"OCCT could not mesh the shape for {str(path)!r}")
+    meshed = mesh_part(shape, tolerance, angular_tolerance)
     writer = StlAPI_Writer()
     writer.ASCIIMode = False
-    if not writer.Write(topo, str(path)):
+    if not writer.Write(meshed.shape, str(path)):
         raise OSError(f"OCCT could not write {str(path)!r}")
     return path

@@ -27,49 +27,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .deformation import DeformationModel, to_cs_frame
 from .keys import PRINCIPLES
 from .meshing import kinematic_equation
+from .planar import PolylineDistance, polar_angle
 from .tooth import SEGMENTS, DCAProfile
 
-__all__ = ["PolylineDistance", "FlankCurve", "BacklashTable", "backlash", "teeth_in_depth", "Trajectory",
-           "trajectory", "rotate", "MeshingAnalysis", "analyze"]
-
-
-def rotate(points: np.ndarray, angle: float | np.ndarray) -> np.ndarray:
-    """Rotate CS-frame points counter-clockwise by ``angle`` (rad) about the gear centre."""
-    angle = np.asarray(angle, dtype=float)
-    c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
-    x, y = points[..., 0:1], points[..., 1:2]
-    return np.concatenate([c * x - s * y, s * x + c * y], axis=-1)
-
-
-class PolylineDistance:
-    """Shortest distance from points to a polyline: the nearest vertex (k-d tree), then the
-    two segments beside it (exact for a polyline sampled densely against the distances)."""
-
-    def __init__(self, polyline: np.ndarray) -> None:
-        self.points = np.asarray(polyline, dtype=float)
-        self.tree = cKDTree(self.points)
-
-    def __call__(self, points: np.ndarray, bound: float = np.inf) -> np.ndarray:
-        """Distances (mm); inf for points farther than ``bound`` from every vertex (such
-        queries are also the slow ones: a k-d tree of a curve searches long for far points)."""
-        points = np.asarray(points, dtype=float).reshape(-1, 2)
-        gap_to_vertex, k = self.tree.query(points, distance_upper_bound=bound)
-        far = ~np.isfinite(gap_to_vertex)
-        n = len(self.points)
-        k = np.where(far, 0, k)
-        best = np.full(len(points), np.inf)
-        for first in (np.clip(k - 1, 0, n - 2), np.clip(k, 0, n - 2)):
-            a = self.points[first]
-            d = self.points[first + 1] - a
-            u = np.clip(np.einsum("ij,ij->i", points - a, d) / np.einsum("ij,ij->i", d, d), 0, 1)
-            gap = points - a - u[:, None] * d
-            best = np.minimum(best, np.hypot(gap[:, 0], gap[:, 1]))
-        return np.where(far, np.inf, best)
+__all__ = ["FlankCurve", "BacklashTable", "backlash", "teeth_in_depth", "Trajectory", "trajectory",
+           "MeshingAnalysis", "analyze"]
 
 
 class FlankCurve:
@@ -89,7 +55,7 @@ class FlankCurve:
             raise ValueError("a CS flank must fall monotonically in radius from root to tip")
         self.points = points
         self._radius_up = radius[::-1]
-        self._angle_up = np.arctan2(-points[::-1, 0], points[::-1, 1])
+        self._angle_up = polar_angle(points[::-1])
         self._distance = PolylineDistance(points)
 
     @property
@@ -107,8 +73,8 @@ class FlankCurve:
         tangent /= np.hypot(tangent[:, 0], tangent[:, 1])[:, None]
         normal = np.c_[tangent[:, 1], -tangent[:, 0]]     # right of root->tip travel
         probe = self.points + 1e-6 * normal
-        angle = np.arctan2(-probe[:, 0], probe[:, 1])
-        ref = np.arctan2(-self.points[:, 0], self.points[:, 1])
+        angle = polar_angle(probe)
+        ref = polar_angle(self.points)
         into_material = np.where(angle < ref, 1.0, -1.0)[:, None]   # clockwise = material
         return FlankCurve(self.points + distance * into_material * normal)
 
@@ -122,7 +88,7 @@ class FlankCurve:
         points = np.atleast_2d(points)
         best = self._distance(points)
         radius = np.hypot(points[:, 0], points[:, 1])
-        theta = np.arctan2(-points[:, 0], points[:, 1])
+        theta = polar_angle(points)
         flank_theta = self.angle_at(np.clip(radius, self.tip_radius, self.root_radius))
         space_side = theta >= flank_theta
         sign = np.where(space_side | (radius < self.tip_radius), 1.0, -1.0)
@@ -177,7 +143,7 @@ def backlash(model: DeformationModel, profile: DCAProfile, flank: FlankCurve, te
         k = int(np.argmin(d))
         normal[i], at_s[i] = d[k], s[k]
         r = np.hypot(placed[i, :, 0], placed[i, :, 1])
-        theta = np.arctan2(-placed[i, :, 0], placed[i, :, 1])
+        theta = polar_angle(placed[i])
         within = (band_radii >= r.min()) & (band_radii <= r.max())
         if within.any():
             fs_theta = np.interp(band_radii[within], r[::-1], theta[::-1])

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Callable
 
 import numpy as np
@@ -166,6 +166,10 @@ class Kinematics:
     @property
     def dbeta(self) -> np.ndarray:
         return self.d_delta_phi - self.dmu
+
+    def __getitem__(self, index) -> "Kinematics":
+        """The kinematics at ``q[index]``: every array indexed alike."""
+        return Kinematics(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
 
 class DeformationModel(ABC):

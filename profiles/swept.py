@@ -28,6 +28,7 @@ import numpy as np
 
 from .deformation import DeformationModel, to_cs_frame
 from .errors import DesignError
+from .planar import polar_angle
 from .solver import ConjugateResult, CTPPiece
 from .tooth import DCAProfile
 
@@ -35,18 +36,13 @@ if TYPE_CHECKING:
     from .fitting import CSFlank
 
 __all__ = ["SweptBoundary", "swept_boundary", "CSToothSpan", "PieceClass", "classify_piece",
-           "classify_pieces", "polar_angle", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM",
+           "classify_pieces", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM",
            "active_points", "ActiveFlankFit", "fit_active_flank"]
 
 #: A CTP point deeper than this inside the swept region is undercut (0.1 um).
 UNDERCUT_TOLERANCE_MM = 1e-4
 
 BoundarySource = Literal["tip flat", "tip corner", "convex", "tangent", "concave", "root corner"]
-
-
-def polar_angle(points: np.ndarray) -> np.ndarray:
-    """Polar angle of CS-frame points from +Y, counter-clockwise positive (rad)."""
-    return np.arctan2(-points[..., 0], points[..., 1])
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""Interference of the deformed FS with the CS (cad/interference.py, cad/mesh_check.py):
+"""Interference of the deformed FS with the CS (cad/clearance.py, cad/mesh_check.py,
+cad/interference.py):
 negative controls, agreement with the analytic backlash, the 3D overlap on the part meshes
 against the 2D area, and the files of ``strainwave check --out``."""
 
@@ -9,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from strainwave.cad.interference import (check_angle, cs_local_geometry, cs_ring_section,
-                                         deformed_fs_section, fs_tooth_outline, space_polyline,
-                                         sweep_2d)
+from strainwave.cad.clearance import check_angle, sweep_2d
+from strainwave.cad.sections import (cs_local_geometry, cs_ring_section, deformed_fs_section,
+                                     fs_tooth_outline, space_polyline)
 from strainwave.cad.outline import circular_spline_outline
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR
@@ -106,12 +107,12 @@ def test_deformed_fs_teeth_are_placed_around_the_whole_ring(setup):
     tooth lands on a neighbour), and tooth j + z1/2 is tooth j turned by a half turn."""
     import manifold3d
 
-    from strainwave.cad.interference import place_fs_teeth
+    from strainwave.cad.placement import tooth_frames
 
     analysis, fs, fs_dims, _, _ = setup
     model = analysis.results["exact"].model
     z1 = GEAR.flexspline_teeth
-    polys = place_fs_teeth(model, 0.4, np.arange(z1), fs.polygon)[0]
+    polys = tooth_frames(model, 0.4, np.arange(z1)).place(fs.polygon)
     sections = [manifold3d.CrossSection([p]) for p in polys]
     union = manifold3d.CrossSection.batch_boolean(sections, manifold3d.OpType.Add)
     total = sum(s.area() for s in sections)
@@ -202,7 +203,7 @@ def test_the_clearance_pair_names_the_cs_tooth_it_touches(reports):
 def test_the_cs_mesh_is_the_stl_triangulation(parts, tmp_path):
     """Same triangles as the binary STL that write_stl makes; the STL's float32 moves a
     vertex by nanometres, not microns."""
-    from strainwave.cad.mesh_check import triangulate
+    from strainwave.cad.meshing import mesh_part
     from strainwave.cad.params import ExportParams
     from strainwave.export.cad_files import write_stl
 
@@ -210,7 +211,7 @@ def test_the_cs_mesh_is_the_stl_triangulation(parts, tmp_path):
     solid = parts["nominal"].solid
     path = write_stl(solid, tmp_path / "cs.stl", export.stl_tolerance,
                      export.stl_angular_tolerance)
-    mesh = triangulate(solid, export.stl_tolerance, export.stl_angular_tolerance)
+    mesh = mesh_part(solid, export.stl_tolerance, export.stl_angular_tolerance).triangles()
     record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
     stl = np.frombuffer(path.read_bytes()[84:], dtype=record)["v"]
     ours = mesh.vertices[mesh.triangles]                     # (m, 3, 3) float64
@@ -242,13 +243,16 @@ def test_fs_band_mesh_keeps_its_volume_when_deformed(parts, setup):
     """The band is the toothed ring (section area x width) and stays a closed manifold of
     the same volume when every tooth is moved (inextensible neutral layer)."""
     from strainwave.cad.mesh_check import mesh_interference
+    from strainwave.cad.meshing import mesh_part
     from strainwave.cad.params import ExportParams
 
     analysis = setup[0]
     export = ExportParams()
+    tolerances = export.stl_tolerance, export.stl_angular_tolerance
     fs = parts["flexspline"]
-    meshes = mesh_interference(GEAR, fs, parts["nominal"], export.stl_tolerance,
-                               export.stl_angular_tolerance)
+    meshes = mesh_interference(GEAR, mesh_part(fs.solid, *tolerances).triangles(),
+                               mesh_part(parts["nominal"].solid, *tolerances).triangles(),
+                               fs.face_width, *tolerances)
     assert meshes.band == (0.0, fs.face_width)
     assert meshes.triangles["flexspline_band"] < meshes.triangles["flexspline"]
     model = analysis.results["exact"].model

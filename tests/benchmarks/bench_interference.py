@@ -17,10 +17,11 @@ import warnings
 
 import numpy as np
 
-from strainwave.cad.interference import (cs_local_geometry, fs_tooth_outline, space_polyline,
-                                         sweep_2d)
+from strainwave.cad.clearance import sweep_2d
 from strainwave.cad.mesh_check import mesh_interference
+from strainwave.cad.meshing import mesh_part
 from strainwave.cad.params import CircularSplineParams, ExportParams, FlexsplineParams
+from strainwave.cad.sections import cs_local_geometry, fs_tooth_outline, space_polyline
 from strainwave.cad.solids import build_circular_spline, build_flexspline
 from strainwave.profiles import REFERENCE_GEAR as GEAR
 from strainwave.profiles.analysis import analyze
@@ -64,8 +65,10 @@ def main() -> None:
     theta = float(angles[sweep.worst_index])
     for name, part in circular.items():
         start = time.perf_counter()
-        meshes = mesh_interference(GEAR, flexspline, part, export.stl_tolerance,
-                                   export.stl_angular_tolerance)
+        tolerances = export.stl_tolerance, export.stl_angular_tolerance
+        meshes = mesh_interference(GEAR, mesh_part(flexspline.solid, *tolerances).triangles(),
+                                   mesh_part(part.solid, *tolerances).triangles(),
+                                   flexspline.face_width, *tolerances)
         setup = time.perf_counter() - start
         tri = meshes.triangles
         print(f"part meshes, CS {name} ({export.stl_tolerance * 1e3:g} um, "
