@@ -15,17 +15,57 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from strainwave.profiles import DeformationModel, deformation_model
+from strainwave.profiles import DeformationModel, Principle, deformation_model
 
 from .clearance import InterferenceSweep, OverlapRegion, check_angle, sweep_2d
-from .mesh_check import manifold_volume, mesh_interference
+from .layout import DriveLayout
+from .mesh_check import MeshInterference, manifold_volume, mesh_interference
 from .meshing import mesh_part
-from .params import ExportParams
+from .params import CheckParams, ExportParams
 from .sections import (CSLocalGeometry, FSToothOutline, cs_local_geometry, cs_ring_section,
-                       deformed_fs_section, fs_tooth_outline, space_polyline)
-from .solids import build_parts
+                       deformed_fs_section, fs_tooth_outline)
+from .solids import DriveParts
 
-__all__ = ["VolumeCheck", "MeshSummary", "InterferenceReport", "interference_check"]
+__all__ = ["CheckSettings", "VolumeCheck", "MeshSummary", "InterferenceReport",
+           "interference_sweep", "interference_report", "interference_check"]
+
+
+@dataclass(frozen=True)
+class CheckSettings:
+    """How a design is checked for interference.
+
+    Attributes
+    ----------
+    principle : "exact" or "approximate"
+        Deformation model that places the FS teeth.
+    tolerance : float
+        Overlap depth (mm) beyond which the verdict is interference.
+    angles : tuple of float
+        WG angles of the 2D sweep (rad).
+    mesh_tolerance, mesh_angular_tolerance : float
+        Chordal (mm) and angular (rad) tolerance of the part meshes of the 3D check: the
+        design's STL tolerances, so that the check intersects the STL files' triangles.
+    volume_angles : int
+        WG angles spread over the turn at which the 3D check runs, besides the worst one.
+    """
+
+    principle: Principle
+    tolerance: float
+    angles: tuple[float, ...]
+    mesh_tolerance: float
+    mesh_angular_tolerance: float
+    volume_angles: int = 3
+
+    @classmethod
+    def of(cls, check: CheckParams, export: ExportParams) -> "CheckSettings":
+        """The settings of a design: ``check.angles`` WG angles evenly over one turn, the
+        3D check at ``check.volume_angles`` of them, the STL tolerances of ``export``."""
+        angles = np.linspace(0.0, 2 * math.pi, check.angles, endpoint=False)
+        return cls(principle=check.principle, tolerance=check.tolerance,
+                   angles=tuple(float(a) for a in angles),
+                   mesh_tolerance=export.stl_tolerance,
+                   mesh_angular_tolerance=export.stl_angular_tolerance,
+                   volume_angles=check.volume_angles)
 
 
 @dataclass(frozen=True)
@@ -73,15 +113,15 @@ class MeshSummary:
 
 @dataclass(frozen=True)
 class InterferenceReport:
-    """The interference check of a design: the 2D sweep, its verdict against ``tolerance``
-    (mm), the worst angle, and 3D overlap volumes at a few angles (mm^3) on the part meshes.
+    """The interference check of a design: the 2D sweep, its verdict against the settings'
+    tolerance (mm), the worst angle, and 3D overlap volumes at a few angles (mm^3) on the
+    part meshes.
 
     ``model``, ``fs`` and ``cs`` are the deformation model and the 2D geometry the sweep
     used, kept so that :meth:`overlap_regions` can look at any other angle.
     """
 
-    principle: str
-    tolerance: float
+    settings: CheckSettings
     sweep: InterferenceSweep
     volume_check: list[VolumeCheck]
     face_width: float
@@ -89,6 +129,14 @@ class InterferenceReport:
     model: DeformationModel = field(repr=False, compare=False)
     fs: FSToothOutline = field(repr=False, compare=False)
     cs: CSLocalGeometry = field(repr=False, compare=False)
+
+    @property
+    def principle(self) -> str:
+        return self.settings.principle
+
+    @property
+    def tolerance(self) -> float:
+        return self.settings.tolerance
 
     @property
     def interference(self) -> bool:
@@ -115,62 +163,47 @@ class InterferenceReport:
         return check_angle(self.model, self.fs, self.cs, float(theta), keep_regions=True).regions
 
 
-def interference_check(gear, solver, fs_params, cs_params, check_params, angles=None,
-                       principle: str | None = None, progress=None, volume_angles=None,
-                       parts=None, export_params=None) -> InterferenceReport:
-    """The whole check of a design.
+def _sweep_geometry(layout: DriveLayout, settings: CheckSettings):
+    """The deformation model and the 2D sections of the check."""
+    outer_radius = layout.circular_spline.outer_diameter / 2
+    return (deformation_model(layout.gear, settings.principle), fs_tooth_outline(layout.gear),
+            cs_local_geometry(layout.flank, outer_radius))
 
-    2D: the FS deformed by the chosen model against the CS section as built (``parts[1]``'s
-    outline: active flank, flank offset, radii), swept over ``angles`` (rad; default
-    ``check_params.angles`` over one WG turn). 3D at ``volume_angles`` angles spread over the
-    turn plus the worst 2D angle: the part meshes (:func:`strainwave.cad.mesh_check.
-    mesh_interference`, the STL tolerances of ``export_params``, default
-    :class:`~strainwave.cad.params.ExportParams`) intersected, beside the 2D area times the
-    width and the extruded-section comparison of :class:`VolumeCheck`.
-    ``volume_angles`` defaults to ``check_params.volume_angles``.
 
-    ``parts``: (flexspline, circular spline) :class:`~strainwave.cad.solids.PartSolid` built
-    from this design, when the caller has them; built here otherwise (about 3 s).
+def interference_sweep(layout: DriveLayout, settings: CheckSettings,
+                       progress=None) -> InterferenceSweep:
+    """The 2D half of the check: the FS deformed by the settings' model against the CS
+    section as built (the layout's flank: active-point fit, flank offset, radii) at every WG
+    angle of the settings (:func:`~strainwave.cad.clearance.sweep_2d`). Numpy and manifold3d
+    only: it needs no CAD kernel. ``progress(done, total)`` after each angle."""
+    model, fs, cs = _sweep_geometry(layout, settings)
+    return sweep_2d(model, fs, cs, np.asarray(settings.angles, dtype=float), progress=progress)
+
+
+def interference_report(layout: DriveLayout, settings: CheckSettings, sweep: InterferenceSweep,
+                        meshes: MeshInterference) -> InterferenceReport:
+    """The 3D half of the check and the verdict: the part meshes intersected at
+    ``settings.volume_angles`` angles spread over the turn plus the worst 2D angle of
+    ``sweep``, beside the 2D area times the band width and the extruded-section comparison
+    of :class:`VolumeCheck`.
 
     Raises
     ------
-    DesignError
-        When the flank cannot be synthesised, the parts cannot be built or meshed.
     ValueError
-        When ``parts`` are not a flexspline and a circular spline.
+        When ``meshes`` were not made with the settings' mesh tolerances.
     """
-    principle = principle or check_params.principle
-    volume_angles = check_params.volume_angles if volume_angles is None else volume_angles
-    export_params = export_params or ExportParams()
-    fs_dims = fs_params.resolve(gear)
-    cs_dims = cs_params.resolve(gear, fs_dims)
-    if parts is None:
-        parts = build_parts(gear, solver, fs_params, cs_params)
-    fs_part, cs_part = parts
-    if (fs_part.name, cs_part.name) != ("flexspline", "circular_spline"):
-        raise ValueError(f"parts must be (flexspline, circular_spline), not "
-                         f"({fs_part.name!r}, {cs_part.name!r})")
-    outline = cs_part.outline                # the section the CS solid was made from
-    space = space_polyline(outline.flank, outline.root_radius)
-    cs = cs_local_geometry(space, gear.circular_spline_teeth, cs_dims.outer_diameter / 2)
-    fs = fs_tooth_outline(gear)
-    model = deformation_model(gear, principle)
-    if angles is None:
-        angles = np.linspace(0.0, 2 * math.pi, check_params.angles, endpoint=False)
-    sweep = sweep_2d(model, fs, cs, np.asarray(angles, dtype=float), progress=progress)
-
-    started = time.perf_counter()
-    tolerances = export_params.stl_tolerance, export_params.stl_angular_tolerance
-    meshes = mesh_interference(gear, mesh_part(fs_part.solid, *tolerances).triangles(),
-                               mesh_part(cs_part.solid, *tolerances).triangles(),
-                               min(fs_part.face_width, cs_part.face_width), *tolerances)
-    mesh_seconds = time.perf_counter() - started
+    if (meshes.tolerance, meshes.angular_tolerance) != (settings.mesh_tolerance,
+                                                        settings.mesh_angular_tolerance):
+        raise ValueError(f"the part meshes were made with {meshes.tolerance} mm / "
+                         f"{meshes.angular_tolerance} rad, the settings ask for "
+                         f"{settings.mesh_tolerance} mm / {settings.mesh_angular_tolerance} rad")
+    model, fs, cs = _sweep_geometry(layout, settings)
+    outer_radius = layout.circular_spline.outer_diameter / 2
     width = meshes.band[1] - meshes.band[0]
-    ring_section = cs_ring_section(space, gear.circular_spline_teeth,
-                                   cs_dims.outer_diameter / 2, step=0.01)
+    ring_section = cs_ring_section(layout.flank, outer_radius, step=0.01)
     ring = ring_section.extrude(width)
-    coarse_fs = fs_tooth_outline(gear, step=0.01)
-    picks = sorted({int(i) for i in np.linspace(0, len(sweep.angles), volume_angles,
+    coarse_fs = fs_tooth_outline(layout.gear, step=0.01)
+    picks = sorted({int(i) for i in np.linspace(0, len(sweep.angles), settings.volume_angles,
                                                 endpoint=False)} | {sweep.worst_index})
     volumes = []
     for i in picks:
@@ -178,7 +211,7 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
         started = time.perf_counter()
         overlap = meshes.overlap(model, theta)
         seconds = time.perf_counter() - started
-        section = deformed_fs_section(model, coarse_fs, theta, fs_dims.bore_radius)
+        section = deformed_fs_section(model, coarse_fs, theta, layout.flexspline.bore_radius)
         volumes.append(VolumeCheck(
             angle=theta, index=i, overlap_volume=overlap.volume,
             area_times_width=float(sweep.overlap_area[i] * width),
@@ -187,7 +220,29 @@ def interference_check(gear, solver, fs_params, cs_params, check_params, angles=
             pair_volume=overlap.pair_volume, seconds=seconds))
     summary = MeshSummary(triangles=dict(meshes.triangles), tolerance=meshes.tolerance,
                           angular_tolerance=meshes.angular_tolerance, band=meshes.band,
-                          seconds=mesh_seconds)
-    return InterferenceReport(principle=principle, tolerance=check_params.tolerance,
-                              sweep=sweep, volume_check=volumes, face_width=width, mesh=summary,
-                              model=model, fs=fs, cs=cs)
+                          seconds=meshes.seconds)
+    return InterferenceReport(settings=settings, sweep=sweep, volume_check=volumes,
+                              face_width=width, mesh=summary, model=model, fs=fs, cs=cs)
+
+
+def interference_check(parts: DriveParts, settings: CheckSettings,
+                       progress=None) -> InterferenceReport:
+    """The whole check of built parts: :func:`interference_sweep`, then both parts meshed
+    with the settings' tolerances (:func:`~strainwave.cad.meshing.mesh_part`, the STL
+    files' call) and :func:`interference_report`.
+
+    Raises
+    ------
+    DesignError
+        When a part cannot be meshed or a mesh is not a closed manifold.
+    """
+    layout = parts.layout
+    sweep = interference_sweep(layout, settings, progress)
+    started = time.perf_counter()
+    tolerances = settings.mesh_tolerance, settings.mesh_angular_tolerance
+    meshes = mesh_interference(layout.gear,
+                               mesh_part(parts.flexspline.solid, *tolerances).triangles(),
+                               mesh_part(parts.circular_spline.solid, *tolerances).triangles(),
+                               layout.band_width, *tolerances,
+                               meshing_seconds=time.perf_counter() - started)
+    return interference_report(layout, settings, sweep, meshes)

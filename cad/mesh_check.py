@@ -31,6 +31,7 @@ exact CS) 24 %, and 1 % with a 2 deg angular tolerance.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import manifold3d
@@ -109,6 +110,8 @@ class MeshInterference:
         ``flexspline_band`` (after trimming) triangle counts.
     tolerance, angular_tolerance : float
         The STL tolerances of the meshes (mm, rad).
+    seconds : float
+        Time to make the meshes, trim the band and build the CS manifold (s).
     """
 
     def __init__(self, gear: GearParams, fs_band: PartMesh, cs: PartMesh,
@@ -120,6 +123,7 @@ class MeshInterference:
         self.band = band
         self.tolerance = tolerance
         self.angular_tolerance = angular_tolerance
+        self.seconds = 0.0
         self.triangles = {"circular_spline": len(cs.triangles), "flexspline": fs_triangles,
                           "flexspline_band": len(fs_band.triangles)}
         z1 = gear.flexspline_teeth
@@ -166,22 +170,25 @@ class MeshInterference:
 
 
 def mesh_interference(gear: GearParams, flexspline: PartMesh, circular_spline: PartMesh,
-                      band_top: float, tolerance: float,
-                      angular_tolerance: float) -> MeshInterference:
+                      band_top: float, tolerance: float, angular_tolerance: float,
+                      meshing_seconds: float = 0.0) -> MeshInterference:
     """Trim the FS mesh to the band the CS overlaps axially (0 <= z <= ``band_top``, mm) and
     build the CS manifold once. ``tolerance`` and ``angular_tolerance`` (mm, rad) are those
-    the meshes were made with, for the record.
+    the meshes were made with, ``meshing_seconds`` the time that took (s), for the record.
 
     Raises
     ------
     DesignError
         When a mesh is not a closed manifold.
     """
+    started = time.perf_counter()
     # Keep z <= top; the FS starts at z = 0 like the CS, so nothing lies below the band.
     band = closed_manifold(flexspline.vertices, flexspline.triangles,
                            "flexspline mesh").trim_by_plane((0, 0, -1), -band_top)
     mesh = band.to_mesh64()
     band_mesh = PartMesh(vertices=np.asarray(mesh.vert_properties)[:, :3].copy(),
                          triangles=np.asarray(mesh.tri_verts).astype(np.int64))
-    return MeshInterference(gear, band_mesh, circular_spline, len(flexspline.triangles),
-                            (0.0, band_top), tolerance, angular_tolerance)
+    result = MeshInterference(gear, band_mesh, circular_spline, len(flexspline.triangles),
+                              (0.0, band_top), tolerance, angular_tolerance)
+    result.seconds = meshing_seconds + time.perf_counter() - started
+    return result

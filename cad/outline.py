@@ -12,7 +12,7 @@ their mirror images, the root by the arc of the root circle through the flank en
 :func:`~strainwave.cad.params.flexspline_tip_radius`).
 
 Circular spline (CS): the synthesised flank (concave arc, common tangent, convex arc, see
-:func:`active_cs_flank`) is the right flank of tooth space 0, whose axis is +Y;
+:mod:`strainwave.cad.flank`) is the right flank of tooth space 0, whose axis is +Y;
 space k is rotated by 2 pi k / z2. The concave arc is extended (or trimmed) to the CS root
 radius and the convex arc to the CS tip radius; the space is closed by the root circle, the
 teeth by the tip circle.
@@ -25,18 +25,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from strainwave.profiles import (ConjugateResult, ConjugationError, DCAProfile, DesignError,
-                                 GearParams, ParameterError, SolverParams, solve)
+from strainwave.profiles import DCAProfile, DesignError, GearParams, ParameterError
 from strainwave.profiles.fitting import CSFlank
 from strainwave.profiles.planar import rotation_matrix
-from strainwave.profiles.swept import fit_active_flank
 
 from .params import CircularSplineDimensions, flexspline_root_radius, flexspline_tip_radius
 
 __all__ = ["Arc", "Line", "Segment", "ToothedOutline", "CircularSplineOutline",
-           "ActiveFlank", "active_cs_flank", "built_cs_flank", "flexspline_outline",
-           "circular_spline_outline",
-           "loop_area"]
+           "flexspline_outline", "circular_spline_outline", "loop_area", "sample_segment"]
 
 _TWO_PI = 2 * math.pi
 #: Shortest flank-end gap (mm) accepted at a space bottom or a tooth tip: below it the root
@@ -112,6 +108,21 @@ def loop_area(segments: tuple[Segment, ...] | list[Segment]) -> float:
     """Signed area (mm^2) enclosed by a closed loop of segments (Green's theorem; > 0 when
     the loop runs counter-clockwise)."""
     return 0.5 * sum(seg.green() for seg in segments)
+
+
+def sample_segment(segment: Segment, step: float) -> np.ndarray:
+    """Points along an :class:`Arc` or a :class:`Line`, ~``step`` mm apart, both ends
+    included (the ends exactly)."""
+    if isinstance(segment, Arc):
+        a0 = math.atan2(*(segment.start - segment.center)[::-1])
+        sweep = segment.sweep
+        n = max(int(abs(sweep) * segment.radius / step), 1)
+        t = a0 + sweep * np.linspace(0.0, 1.0, n + 1)
+        points = segment.center + segment.radius * np.c_[np.cos(t), np.sin(t)]
+        points[0], points[-1] = segment.start, segment.end
+        return points
+    n = max(int(np.hypot(*(segment.end - segment.start)) / step), 1)
+    return segment.start + np.linspace(0.0, 1.0, n + 1)[:, None] * (segment.end - segment.start)
 
 
 @dataclass(frozen=True)
@@ -215,54 +226,6 @@ class CircularSplineOutline(ToothedOutline):
     """
 
     flank: tuple[Segment, ...] = ()
-
-
-@dataclass(frozen=True)
-class ActiveFlank:
-    """The CS flank the solid is made from, and where it came from.
-
-    Attributes
-    ----------
-    result : ConjugateResult
-        Exact principle, kinematic method.
-    flank : CSFlank
-        The paper's two-arc flank fitted to the *active* CTP points only (on the swept
-        boundary to 0.1 um, errata 6), as :func:`strainwave.profiles.analysis.analyze` fits
-        it, so the solid is the CS that the backlash and trajectory figures describe.
-    concave_points, convex_points : (n, 2) arrays
-        The active CTP points of CED-1 convex and CED-2 convex that the concave and the
-        convex arc were fitted to (in the order of the fits' residuals).
-    """
-
-    result: ConjugateResult
-    flank: CSFlank
-    concave_points: np.ndarray
-    convex_points: np.ndarray
-
-
-def active_cs_flank(gear: GearParams, solver: SolverParams | None = None) -> ActiveFlank:
-    """Solve the exact principle and fit the CS flank to the active CTP points.
-
-    Raises
-    ------
-    DesignError
-        When the solution fails or the flank cannot be fitted (see
-        :func:`~strainwave.profiles.fitting.synthesize_cs_flank`).
-    """
-    result = solve(gear, "exact", "kinematic", solver or SolverParams())
-    if not result.success:
-        raise ConjugationError(f"the conjugate solution failed: {result.message}")
-    fit = fit_active_flank(result)
-    return ActiveFlank(result=result, flank=fit.flank, concave_points=fit.concave_points,
-                       convex_points=fit.convex_points)
-
-
-def built_cs_flank(gear: GearParams, solver: SolverParams | None,
-                   flank_offset: float) -> CSFlank:
-    """The CS flank the circular spline is made from: the exact principle's active-point fit
-    (:func:`active_cs_flank`) moved by ``flank_offset`` (mm, the design's
-    ``circular_spline.flank_offset``)."""
-    return active_cs_flank(gear, solver).flank.offset(flank_offset)
 
 
 def _angle(v: np.ndarray) -> float:

@@ -19,11 +19,12 @@ from strainwave.profiles import DeformationModel, GearParams
 from strainwave.profiles.planar import (PolylineDistance, arc_points, counter_clockwise,
                                         polar_angle, rotate)
 
-from .outline import Segment, flexspline_outline
+from .flank import CircularSplineFlank
+from .outline import flexspline_outline, sample_segment
 from .placement import ring_points, tooth_frames
 
 __all__ = ["FSToothOutline", "fs_tooth_outline", "CSLocalGeometry", "cs_local_geometry",
-           "cs_ring_section", "space_polyline", "deformed_fs_section", "sample_segment"]
+           "cs_ring_section", "deformed_fs_section"]
 
 
 @dataclass(frozen=True)
@@ -88,18 +89,16 @@ class CSLocalGeometry:
         return (r > self.tip_radius) & ((r >= self.root_radius) | (np.abs(theta) > half))
 
 
-def cs_local_geometry(space: np.ndarray, teeth: int, outer_radius: float,
+def cs_local_geometry(flank: CircularSplineFlank, outer_radius: float,
                       step: float = 5e-3, dense_step: float = 5e-4) -> CSLocalGeometry:
-    """Build the CS around space 0 from the outline of one tooth space.
+    """Build the CS around space 0 from the flank it is made of, out to ``outer_radius``.
 
-    ``space``: the outline of CS tooth space 0 (centred on +Y), from its left tip corner over
-    the root to its right tip corner, sampled every ``dense_step`` mm or finer (distances are
-    to its chords: the sagitta of 0.5 um chords on a 0.5 mm arc is 6e-8 um); the patch for
-    the booleans uses every ``step`` mm of it.
+    The outline of tooth space 0 (``flank.space``) is sampled every 0.5 um, no coarser than
+    ``dense_step`` (distances are to its chords: the sagitta of 0.5 um chords on a 0.5 mm
+    arc is 6e-8 um); the patch for the booleans uses every ``step`` mm of it.
     """
-    pitch = 2 * math.pi / teeth
-    tip_radius = float(np.hypot(*space[-1]))
-    root_radius = float(np.max(np.hypot(space[:, 0], space[:, 1])))
+    space, tip_radius, root_radius = flank.space, flank.tip_radius, flank.root_radius
+    pitch = 2 * math.pi / flank.teeth
     right_corner = polar_angle(space[-1])            # < 0
     pieces = []
     for k in (1, 0, -1):                        # counter-clockwise to clockwise
@@ -155,13 +154,14 @@ def deformed_fs_section(model: DeformationModel, fs: FSToothOutline, theta: floa
     return teeth - manifold3d.CrossSection([counter_clockwise(bore)])
 
 
-def cs_ring_section(space: np.ndarray, teeth: int, outer_radius: float,
+def cs_ring_section(flank: CircularSplineFlank, outer_radius: float,
                     step: float = 5e-3) -> manifold3d.CrossSection:
-    """The whole CS ring (all tooth spaces, outer circle) as one CrossSection."""
+    """The whole CS ring (all tooth spaces, outer circle) as one CrossSection, its flanks
+    sampled every ``step`` mm."""
+    space, teeth, tip_radius = flank.space, flank.teeth, flank.tip_radius
     spacing = float(np.median(np.hypot(*np.diff(space, axis=0).T)))
     space = np.vstack([space[:-1][:: max(int(step / spacing), 1)], space[-1:]])
     pitch = 2 * math.pi / teeth
-    tip_radius = float(np.hypot(*space[-1]))
     right_corner = polar_angle(space[-1])
     loop = []
     for k in range(teeth):                         # clockwise: k = 0, -1, -2, ...
@@ -171,29 +171,3 @@ def cs_ring_section(space: np.ndarray, teeth: int, outer_radius: float,
     inner = counter_clockwise(np.vstack(loop))
     outer = arc_points(outer_radius, 0.0, 2 * math.pi, 20 * step)[:-1]
     return manifold3d.CrossSection([counter_clockwise(outer), inner[::-1]])
-
-
-def sample_segment(segment: Segment, step: float) -> np.ndarray:
-    """Points along an :class:`~strainwave.cad.outline.Arc` or ``Line``, ~``step`` mm apart,
-    both ends included."""
-    if hasattr(segment, "radius"):
-        a0 = math.atan2(*(segment.start - segment.center)[::-1])
-        sweep = segment.sweep
-        n = max(int(abs(sweep) * segment.radius / step), 1)
-        t = a0 + sweep * np.linspace(0.0, 1.0, n + 1)
-        points = segment.center + segment.radius * np.c_[np.cos(t), np.sin(t)]
-        points[0], points[-1] = segment.start, segment.end
-        return points
-    n = max(int(np.hypot(*(segment.end - segment.start)) / step), 1)
-    return segment.start + np.linspace(0.0, 1.0, n + 1)[:, None] * (segment.end - segment.start)
-
-
-def space_polyline(flank_segments, root_radius: float, step: float = 5e-4) -> np.ndarray:
-    """The outline of CS tooth space 0 from its left tip corner over the root to its right
-    tip corner, from the right flank's segments (root to tip) of the CS outline."""
-    flank = np.vstack([sample_segment(seg, step)[(0 if i == 0 else 1):]
-                       for i, seg in enumerate(flank_segments)])
-    top = polar_angle(flank[0])                      # < 0: the flank's root end, right of +Y
-    root = arc_points(root_radius, 0.0, top, step)
-    right = np.vstack([root, flank[1:]])
-    return np.vstack([right[:0:-1] * [-1.0, 1.0], right])

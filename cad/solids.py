@@ -31,14 +31,12 @@ from OCP.TopoDS import TopoDS
 from OCP.collections import List_TopoDS_Shape
 
 from strainwave.profiles import DesignError, GearParams
-from strainwave.profiles.fitting import CSFlank
 
-from .outline import (Arc, Segment, ToothedOutline, built_cs_flank, circular_spline_outline,
-                      flexspline_outline)
-from .params import (CircularSplineDimensions, CircularSplineParams, FlexsplineDimensions,
-                     FlexsplineParams)
+from .layout import DriveLayout
+from .outline import Arc, Segment, ToothedOutline, flexspline_outline
+from .params import CircularSplineDimensions, FlexsplineDimensions
 
-__all__ = ["PartSolid", "build_flexspline", "build_circular_spline", "build_parts",
+__all__ = ["PartSolid", "DriveParts", "build_flexspline", "build_circular_spline", "build_parts",
            "section_wire", "segment_edge", "flexspline_body_profile", "revolved_volume",
            "bolt_hole_centres"]
 
@@ -200,19 +198,12 @@ def build_flexspline(gear: GearParams, dims: FlexsplineDimensions) -> PartSolid:
                      face_width=dims.face_width, body_volume=revolved_volume(profile))
 
 
-def build_circular_spline(gear: GearParams, flank: CSFlank,
-                          dims: CircularSplineDimensions) -> PartSolid:
-    """The circular spline: z2 internal teeth from the synthesised flank (fitted arcs and
-    their common tangent), the outer diameter and the optional axial bolt holes.
-
-    Raises
-    ------
-    ParameterError
-        Naming ``circular_spline.root_radius`` or ``circular_spline.tip_radius`` when the
-        flank cannot be extended or trimmed to them (see
-        :func:`~strainwave.cad.outline.circular_spline_outline`).
-    """
-    outline = circular_spline_outline(gear, flank, dims)
+def build_circular_spline(layout: DriveLayout) -> PartSolid:
+    """The circular spline of ``layout``: z2 internal teeth from its CS flank (fitted arcs and
+    their common tangent, extended to the CS radii), the outer diameter and the optional
+    axial bolt holes."""
+    dims = layout.circular_spline
+    outline = layout.flank.outline
     outer_r = dims.outer_diameter / 2
     holes = bolt_hole_centres(dims)
     hole_r = dims.bolt_hole_diameter / 2
@@ -227,14 +218,23 @@ def build_circular_spline(gear: GearParams, flank: CSFlank,
                      face_width=dims.face_width, body_volume=0.0)
 
 
-def build_parts(gear: GearParams, solver, flexspline: FlexsplineParams,
-                circular_spline: CircularSplineParams) -> tuple[PartSolid, PartSolid]:
-    """(flexspline, circular spline) of a design: the dimensions resolved for ``gear`` and
-    the CS made from :func:`~strainwave.cad.outline.built_cs_flank`."""
-    fs_dims = flexspline.resolve(gear)
-    cs_dims = circular_spline.resolve(gear, fs_dims)
-    flank = built_cs_flank(gear, solver, circular_spline.flank_offset)
-    return build_flexspline(gear, fs_dims), build_circular_spline(gear, flank, cs_dims)
+@dataclass(frozen=True)
+class DriveParts:
+    """Both parts of a drive and the layout they were made from."""
+
+    layout: DriveLayout
+    flexspline: PartSolid
+    circular_spline: PartSolid
+
+    def __iter__(self):
+        """(flexspline, circular spline), in that order."""
+        return iter((self.flexspline, self.circular_spline))
+
+
+def build_parts(layout: DriveLayout) -> DriveParts:
+    """The flexspline and the circular spline of ``layout``."""
+    return DriveParts(layout=layout, flexspline=build_flexspline(layout.gear, layout.flexspline),
+                      circular_spline=build_circular_spline(layout))
 
 
 def bolt_hole_centres(dims: CircularSplineDimensions) -> np.ndarray:

@@ -8,32 +8,49 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from strainwave.profiles import ParameterError
-from strainwave.profiles.analysis import MeshingAnalysis, analyze
+from strainwave.profiles.analysis import MeshingAnalysis, analyze, analyze_fits
 from strainwave.profiles.swept import UNDERCUT_TOLERANCE_MM
 
 if TYPE_CHECKING:
     from .design import Design
 
-__all__ = ["analyze_design", "analysis_to_dict", "analysis_table", "COMBINATIONS"]
+__all__ = ["cs_tooth_span", "analyze_design", "analysis_to_dict", "analysis_table", "COMBINATIONS"]
 
 #: (CS principle, kinematics) in the order of the report columns.
 COMBINATIONS: tuple[tuple[str, str], ...] = (("exact", "exact"), ("approximate", "approximate"),
                                              ("approximate", "exact"), ("exact", "approximate"))
 
 
-def analyze_design(design: "Design", progress=None) -> MeshingAnalysis:
-    """The meshing analysis of ``design``, its CTP pieces judged within the radial span of
-    the CS tooth as the design builds it: up to the circular spline's root radius, from its
-    tip radius when the design gives one (else from the end of the fitted flank)."""
+def cs_tooth_span(design: "Design") -> tuple[float | None, float]:
+    """The radial span of the CS tooth as ``design`` builds it (mm): its tip radius when the
+    design gives one (None: the end of each principle's fitted flank) and its root radius.
+
+    Raises
+    ------
+    ParameterError
+        When the tip radius is not below the root radius (the parts refuse it too, but only
+        once a flank is fitted: this is before any solve).
+    """
     cs = design.circular_spline
     root = cs.root_radius if cs.root_radius is not None else cs.default_root_radius(design.gear)
     if cs.tip_radius is not None and cs.tip_radius >= root:
-        # The building refuses it too (cad.outline), but only once the flank is fitted.
         raise ParameterError("circular_spline.root_radius", root,
                              f"must exceed circular_spline.tip_radius = {cs.tip_radius:.6f} mm",
                              "mm")
-    return analyze(design.gear, design.solver, progress=progress, cs_tip_radius=cs.tip_radius,
-                   cs_root_radius=root)
+    return cs.tip_radius, root
+
+
+def analyze_design(design: "Design", fits: dict | None = None,
+                   progress=None) -> MeshingAnalysis:
+    """The meshing analysis of ``design``, its CTP pieces judged within the radial span of
+    the CS tooth as the design builds it (:func:`cs_tooth_span`). ``fits``: both principles'
+    fits of this design (:func:`~strainwave.profiles.flank.fit_principles`) when the caller
+    has them (a build solves once), else solved here."""
+    tip, root = cs_tooth_span(design)
+    if fits is None:
+        return analyze(design.gear, design.solver, progress=progress, cs_tip_radius=tip,
+                       cs_root_radius=root)
+    return analyze_fits(fits, progress=progress, cs_tip_radius=tip, cs_root_radius=root)
 
 
 def _finite(value: float) -> float | None:

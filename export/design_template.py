@@ -37,20 +37,20 @@ def resolved_defaults(design: Design) -> dict[str, float]:
     The CS tip radius is the end of the fitted flank, so this solves the exact principle
     (about half a second for the reference gear). Raises DesignError when it cannot.
     """
-    from strainwave.cad.outline import built_cs_flank, circular_spline_outline
+    from strainwave.cad.flank import active_cs_flank
+    from strainwave.cad.layout import drive_layout
 
     tooth = design.gear.tooth
     values = {key_name(tooth, field): getattr(tooth, "derived_" + field)
               for field in ("tangent_length", "concave_shift", "concave_offset")}
-    fs = design.flexspline.resolve(design.gear)
-    cs = design.circular_spline.resolve(design.gear, fs)
-    flank = built_cs_flank(design.gear, design.solver, design.circular_spline.flank_offset)
+    layout = drive_layout(design.gear, active_cs_flank(design.gear, design.solver),
+                          design.flexspline, design.circular_spline)
     # The CS tip radius is left to the flank by the resolved dimensions too (None there).
-    cs_tip = circular_spline_outline(design.gear, flank, cs).tip_radius
     for key in KEYS.values():
         if key.optional and key.owner in ("flexspline", "circular_spline"):
-            resolved = getattr(fs if key.owner == "flexspline" else cs, key.field)
-            values[key.dotted] = cs_tip if resolved is None else resolved
+            dims = layout.flexspline if key.owner == "flexspline" else layout.circular_spline
+            resolved = getattr(dims, key.field)
+            values[key.dotted] = layout.flank.tip_radius if resolved is None else resolved
     return values
 
 

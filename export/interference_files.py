@@ -56,14 +56,11 @@ class AssemblyFile:
     overlaps: int
 
 
-def write_interference_assembly(design, report, path: str | Path, angle: float | None = None,
-                                parts=None) -> AssemblyFile:
-    """Write ``assembly.step`` for ``design`` (a :class:`~strainwave.export.design.Design`)
-    and its check ``report`` at WG ``angle`` (rad; default the report's worst angle).
-
-    ``parts``: the (flexspline, circular spline) :class:`~strainwave.cad.solids.PartSolid`
-    the check ran on; without them the circular spline is built again (about 1 s). The FS is
-    deformed by the model the check used (:func:`~strainwave.cad.assembly.
+def write_interference_assembly(parts, report, path: str | Path,
+                                angle: float | None = None) -> AssemblyFile:
+    """Write ``assembly.step`` of the built ``parts`` (a :class:`~strainwave.cad.solids.
+    DriveParts`) and their check ``report`` at WG ``angle`` (rad; default the report's worst
+    angle). The FS is deformed by the model the check used (:func:`~strainwave.cad.assembly.
     deformed_flexspline_solid`, its toothed ring).
 
     Raises
@@ -78,22 +75,12 @@ def write_interference_assembly(design, report, path: str | Path, angle: float |
     from .cad_files import write_assembly_step
 
     theta = report.worst["angle"] if angle is None else float(angle)
-    gear = design.gear
-    fs_dims = design.flexspline.resolve(gear)
-    if parts is not None:
-        circular_spline = parts[1].solid
-    else:
-        from strainwave.cad.outline import built_cs_flank
-        from strainwave.cad.solids import build_circular_spline
-
-        flank = built_cs_flank(gear, design.solver, design.circular_spline.flank_offset)
-        cs_dims = design.circular_spline.resolve(gear, fs_dims)
-        circular_spline = build_circular_spline(gear, flank, cs_dims).solid
+    fs_dims = parts.layout.flexspline
     flexspline = deformed_flexspline_solid(report.model, theta, fs_dims.bore_radius,
                                            fs_dims.face_width)
     regions = report.overlap_regions(theta)
     solids = overlap_solids([region.contours for region in regions], report.face_width)
-    products = [(circular_spline, "circular_spline", CS_COLOUR),
+    products = [(parts.circular_spline.solid, "circular_spline", CS_COLOUR),
                 (flexspline, "flexspline_deformed", FS_COLOUR)]
     products += [(solid, f"overlap_{i}", OVERLAP_COLOUR) for i, solid in enumerate(solids, 1)]
     write_assembly_step(products, path, "assembly")

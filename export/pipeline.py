@@ -2,8 +2,10 @@
 
 Stages, in order (each shown by :class:`~strainwave.export.progress.Progress`):
 
-1. solve both principles with both meshing methods, and the meshing analysis (CEDs, swept
-   region, active CS flank fits, backlash of every tooth, tooth #1 trajectory);
+0. (:func:`prepare_build`, before any output) solve both principles and fit their CS flanks
+   to the active CTP points, once per build; lay out the parts;
+1. the meshing analysis of those fits (CEDs, swept region, backlash of every tooth, tooth #1
+   trajectory) and the envelope method's cross-check;
 2. the flexspline and circular-spline solids (the CS from the exact principle's active flank,
    moved by ``circular_spline.flank_offset``);
 3. STEP and STL of both parts;
@@ -30,7 +32,7 @@ import numpy as np
 from .progress import Progress
 from .report import Check
 
-__all__ = ["BuildResult", "build_design", "FILE_DESCRIPTIONS"]
+__all__ = ["BuildResult", "PreparedBuild", "prepare_build", "build_design", "FILE_DESCRIPTIONS"]
 
 #: Every file a build writes, with what it holds (the order of the report's file list).
 FILE_DESCRIPTIONS: dict[str, str] = {
@@ -72,7 +74,7 @@ class BuildResult:
     report: dict[str, Any]
     checks: list[Check]
     files: list[str]
-    parts: tuple[Any, Any]
+    parts: Any
     interference: Any
     stage_seconds: list[tuple[str, float]] = field(default_factory=list)
 
@@ -118,13 +120,49 @@ def _part_dict(part, solid: dict[str, Any], stl: dict[str, Any]) -> dict[str, An
             "valid_solid": solid["valid"], "stl": stl}
 
 
-def build_design(design, folder: Path, progress: Progress) -> BuildResult:
-    """Run every stage for ``design`` and write all outputs into ``folder``.
+@dataclass(frozen=True)
+class PreparedBuild:
+    """A design checked for everything that can refuse it, before any output and before the
+    CAD kernel loads: both principles solved and their CS flanks fitted (once per build),
+    and the layout the parts are made from (the exact principle's fit, moved by the flank
+    offset, extended to the CS radii)."""
+
+    design: Any
+    fits: dict[str, Any]
+    layout: Any
+
+
+def prepare_build(design) -> PreparedBuild:
+    """Solve and fit both principles and lay out the parts of ``design`` (well under a
+    second for the reference gear; no CAD kernel).
 
     Raises
     ------
     DesignError
-        When the design cannot be solved, fitted or built (the caller turns it into exit 2).
+        When a solution fails or a flank cannot be fitted.
+    ParameterError
+        When a part dimension does not fit the gear or the flank.
+    """
+    from strainwave.cad.flank import BUILT_PRINCIPLE
+    from strainwave.cad.layout import drive_layout
+    from strainwave.profiles.flank import fit_principles
+
+    from .analysis_report import cs_tooth_span
+
+    cs_tooth_span(design)                  # refused before any solve, as the analysis does
+    fits = fit_principles(design.gear, design.solver)
+    layout = drive_layout(design.gear, fits[BUILT_PRINCIPLE], design.flexspline,
+                          design.circular_spline)
+    return PreparedBuild(design=design, fits=fits, layout=layout)
+
+
+def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> BuildResult:
+    """Run every stage for a prepared design and write all outputs into ``folder``.
+
+    Raises
+    ------
+    DesignError
+        When the design cannot be built (the caller turns it into exit 2).
     OSError
         When a file cannot be written.
     """
@@ -136,11 +174,12 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
     from .tables import write_backlash_csv, write_ctp_csv, write_trajectory_csv
 
     folder = Path(folder)
+    design, layout = prepared.design, prepared.layout
     gear, solver = design.gear, design.solver
     checks: list[Check] = []
 
-    with progress.stage("solving both principles, meshing analysis") as bar:
-        analysis = analyze_design(design, progress=bar)
+    with progress.stage("meshing analysis: backlash of every tooth, trajectories") as bar:
+        analysis = analyze_design(design, prepared.fits, progress=bar)
     with progress.stage("cross-check: the envelope method, both principles"):
         agreement = {}
         for principle, kinematic in analysis.results.items():
@@ -155,21 +194,18 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
                                 mismatched, 0, "pieces"))
 
     with progress.stage("loading the CAD kernel"):
-        from strainwave.cad.interference import interference_check
-        from strainwave.cad.solids import build_circular_spline, build_flexspline
+        from strainwave.cad.interference import CheckSettings, interference_check
+        from strainwave.cad.solids import DriveParts, build_circular_spline, build_flexspline
 
         from .cad_files import write_step, write_stl
         from .interference_files import (check_to_dict, write_interference_assembly,
                                          write_interference_csv)
-    fs_dims = design.flexspline.resolve(gear)
-    cs_dims = design.circular_spline.resolve(gear, fs_dims)
-    flank = analysis.flanks["exact"].offset(design.circular_spline.flank_offset)
     with progress.stage(f"building the flexspline ({design.flexspline.shape}, "
                         f"{gear.flexspline_teeth} teeth)"):
-        flexspline = build_flexspline(gear, fs_dims)
+        flexspline = build_flexspline(gear, layout.flexspline)
     with progress.stage(f"building the circular spline ({gear.circular_spline_teeth} teeth)"):
-        circular_spline = build_circular_spline(gear, flank, cs_dims)
-    parts = (flexspline, circular_spline)
+        circular_spline = build_circular_spline(layout)
+    parts = DriveParts(layout=layout, flexspline=flexspline, circular_spline=circular_spline)
 
     tolerance, angular = design.export.stl_tolerance, design.export.stl_angular_tolerance
     for part in parts:
@@ -181,12 +217,11 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
 
     with progress.stage(f"interference check, {design.check.principle} deformation, "
                         f"{design.check.angles} WG angles") as bar:
-        check = interference_check(gear, solver, design.flexspline, design.circular_spline,
-                                   design.check, progress=bar, parts=parts,
-                                   export_params=design.export)
+        check = interference_check(parts, CheckSettings.of(design.check, design.export),
+                                   progress=bar)
     with progress.stage("writing interference.csv and assembly.step"):
         write_interference_csv(check, folder / "interference.csv")
-        write_interference_assembly(design, check, folder / "assembly.step", parts=parts)
+        write_interference_assembly(parts, check, folder / "assembly.step")
 
     with progress.stage("writing the CSV tables"):
         for principle, result in analysis.results.items():

@@ -195,7 +195,7 @@ def write_solution_plots(design: "Design", folder: Path, method: str = "kinemati
     """Solve both principles and write ``ced.png`` and ``ctp.png`` into ``folder``; the CS
     flank drawn is the one fitted to the active CTP points, as the solid is made."""
     from strainwave.profiles import DesignError
-    from strainwave.profiles.swept import fit_active_flank
+    from strainwave.profiles.flank import fit_active_flank
 
     results = {p: solve(design.gear, p, method, design.solver) for p in PRINCIPLES}
     flanks = {}

@@ -23,76 +23,23 @@ parameter of phi_i (the WG then at (z1/z2) phi_i): both are rotations by the sam
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from .deformation import DeformationModel, to_cs_frame
+from .flank import FlankCurve, FlankFit, fit_principles
 from .keys import PRINCIPLES
 from .meshing import kinematic_equation
-from .planar import PolylineDistance, polar_angle
+from .planar import polar_angle
+from .swept import CSToothSpan, classify_pieces
 from .tooth import SEGMENTS, DCAProfile
 
-__all__ = ["FlankCurve", "BacklashTable", "backlash", "teeth_in_depth", "Trajectory", "trajectory",
-           "MeshingAnalysis", "analyze"]
-
-
-class FlankCurve:
-    """A CS right flank as a dense polyline from its root end to its tip end (CS frame).
-
-    Works for the fitted-arc flank (sampled by ``fitting.sample_cs_flank``) and for a flank
-    made of CTP points (``swept.ctp_flank``). The radius must fall monotonically from root to
-    tip (a working flank does).
-    """
-
-    def __init__(self, points: np.ndarray) -> None:
-        points = np.asarray(points, dtype=float)
-        radius = np.hypot(points[:, 0], points[:, 1])
-        if radius[0] < radius[-1]:
-            points, radius = points[::-1], radius[::-1]
-        if np.any(np.diff(radius) >= 0):
-            raise ValueError("a CS flank must fall monotonically in radius from root to tip")
-        self.points = points
-        self._radius_up = radius[::-1]
-        self._angle_up = polar_angle(points[::-1])
-        self._distance = PolylineDistance(points)
-
-    @property
-    def root_radius(self) -> float:
-        return float(self._radius_up[-1])
-
-    @property
-    def tip_radius(self) -> float:
-        return float(self._radius_up[0])
-
-    def offset(self, distance: float) -> "FlankCurve":
-        """The flank moved by ``distance`` mm along its normal, > 0 into the CS material
-        (a thinner CS tooth: every backlash grows by ``distance``)."""
-        tangent = np.gradient(self.points, axis=0)
-        tangent /= np.hypot(tangent[:, 0], tangent[:, 1])[:, None]
-        normal = np.c_[tangent[:, 1], -tangent[:, 0]]     # right of root->tip travel
-        probe = self.points + 1e-6 * normal
-        angle = polar_angle(probe)
-        ref = polar_angle(self.points)
-        into_material = np.where(angle < ref, 1.0, -1.0)[:, None]   # clockwise = material
-        return FlankCurve(self.points + distance * into_material * normal)
-
-    def angle_at(self, radius: np.ndarray) -> np.ndarray:
-        """Polar angle of the flank at ``radius`` (NaN outside its radial span)."""
-        return np.interp(radius, self._radius_up, self._angle_up, left=np.nan, right=np.nan)
-
-    def signed_distance(self, points: np.ndarray) -> np.ndarray:
-        """Shortest distance (mm) from points to the flank polyline; > 0 on the tooth-space
-        side and below the CS tip, < 0 inside the CS material."""
-        points = np.atleast_2d(points)
-        best = self._distance(points)
-        radius = np.hypot(points[:, 0], points[:, 1])
-        theta = polar_angle(points)
-        flank_theta = self.angle_at(np.clip(radius, self.tip_radius, self.root_radius))
-        space_side = theta >= flank_theta
-        sign = np.where(space_side | (radius < self.tip_radius), 1.0, -1.0)
-        return sign * best
+__all__ = ["BacklashTable", "backlash", "teeth_in_depth", "Trajectory", "trajectory",
+           "MeshingAnalysis", "analyze", "analyze_fits"]
 
 
 @dataclass(frozen=True)
@@ -220,69 +167,102 @@ def trajectory(model: DeformationModel, profile: DCAProfile, wave_generator_angl
 
 @dataclass(frozen=True)
 class MeshingAnalysis:
-    """Both principles solved, their swept regions, CS flanks and the four backlash tables.
+    """Both principles solved and fitted, their undercut classes and the four backlash tables.
 
-    Keys: ``results``, ``boundaries``, ``spans`` (the CS tooth's radial span the CTP pieces
-    were judged in), ``classes``, ``flanks`` and ``trajectories`` by principle ("exact",
-    "approximate"); ``backlash`` by (CS principle, kinematics), so
-    ``backlash["exact", "approximate"]`` is the CS made with the exact principle run on the
-    approximate deformation model.
+    Keys: ``fits`` (the :class:`~strainwave.profiles.flank.FlankFit` of the active points,
+    which holds the solution, the swept boundary, the flank and its polyline), ``spans``
+    (the CS tooth's radial span the CTP pieces were judged in), ``classes`` and
+    ``trajectories`` by principle ("exact", "approximate"); ``backlash`` by (CS principle,
+    kinematics), so ``backlash["exact", "approximate"]`` is the CS made with the exact
+    principle run on the approximate deformation model. ``results``, ``boundaries``,
+    ``flanks`` and ``flank_curves`` read the fits.
     """
 
-    results: dict
-    boundaries: dict
+    fits: dict[str, FlankFit]
     spans: dict
     classes: dict
-    flanks: dict
-    flank_curves: dict
     teeth: int
     backlash: dict
     trajectories: dict
     seconds: float
+
+    @property
+    def results(self) -> dict:
+        return {p: fit.result for p, fit in self.fits.items()}
+
+    @property
+    def boundaries(self) -> dict:
+        return {p: fit.boundary for p, fit in self.fits.items()}
+
+    @property
+    def flanks(self) -> dict:
+        return {p: fit.flank for p, fit in self.fits.items()}
+
+    @property
+    def flank_curves(self) -> dict:
+        return {p: fit.curve for p, fit in self.fits.items()}
 
 
 def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
             band: tuple[float, float] | None = None, progress=None,
             cs_tip_radius: float | None = None, cs_root_radius: float = math.inf
             ) -> MeshingAnalysis:
-    """Run the whole meshing analysis of ``gear`` (see the module docstring).
+    """Run the whole meshing analysis of ``gear`` (see the module docstring): solve and fit
+    both principles (:func:`~strainwave.profiles.flank.fit_principles`), then
+    :func:`analyze_fits` (``cs_tip_radius``, ``cs_root_radius``: see there).
+    ``progress(done, total)``, when given, is called after each of its eight steps (two
+    solves with their fits, four backlash tables, two trajectories).
+
+    Raises
+    ------
+    DesignError
+        When a solution fails or a flank cannot be fitted.
+    """
+    started = time.perf_counter()
+
+    def first(done: int, total: int) -> None:
+        progress(done, total + 6)
+
+    def then(done: int, total: int) -> None:
+        progress(done + 2, total + 2)
+
+    fits = fit_principles(gear, solver, first if progress is not None else None)
+    analysis = analyze_fits(fits, trajectory_step_deg, band,
+                            then if progress is not None else None, cs_tip_radius,
+                            cs_root_radius)
+    return dataclasses.replace(analysis, seconds=time.perf_counter() - started)
+
+
+def analyze_fits(fits: dict[str, FlankFit], trajectory_step_deg: float = 0.5,
+                 band: tuple[float, float] | None = None, progress=None,
+                 cs_tip_radius: float | None = None,
+                 cs_root_radius: float = math.inf) -> MeshingAnalysis:
+    """The meshing analysis of both principles' active-point fits (``fits`` by principle,
+    as :func:`~strainwave.profiles.flank.fit_principles` makes them).
 
     The CS flank of each principle is the paper's two-arc flank fitted to the *active* CTP
     points only (those on the swept boundary to 0.1 um), so that nothing the FS would cut away
     is kept. The CTP pieces are judged within the CS tooth's radial span, from
     ``cs_tip_radius`` (default: the end of that principle's fitted flank, where the built CS
     ends) to ``cs_root_radius`` (mm; default: no limit, since every CS root clears the FS tip
-    at the major axis, the top of the swept region). ``progress(done, total)``, when given, is
-    called after each of its ten steps (two solves, two fits, four backlash tables, two
-    trajectories).
+    at the major axis, the top of the swept region). ``progress(done, total)``, when given,
+    is called after each of its six steps (four backlash tables, two trajectories).
     """
-    import time
-
-    from .fitting import sample_cs_flank
-    from .params import SolverParams
-    from .solver import solve
-    from .swept import CSToothSpan, classify_pieces, fit_active_flank
-
     started = time.perf_counter()
-    solver = solver or SolverParams()
     principles = PRINCIPLES
-    steps = iter(range(1, 11))
+    steps = iter(range(1, 7))
 
     def step(value):
         if progress is not None:
-            progress(next(steps), 10)
+            progress(next(steps), 6)
         return value
 
-    results = {p: step(solve(gear, p, "kinematic", solver)) for p in principles}
-    boundaries, spans, classes, flanks, curves = {}, {}, {}, {}, {}
-    for p, result in results.items():
-        fit = fit_active_flank(result)
-        boundaries[p] = fit.boundary
-        tip = float(np.hypot(*fit.flank.tip_point)) if cs_tip_radius is None else cs_tip_radius
-        spans[p] = CSToothSpan(tip, cs_root_radius)
-        classes[p] = classify_pieces(result, fit.boundary, spans[p])
-        flanks[p] = fit.flank
-        curves[p] = step(FlankCurve(sample_cs_flank(fit.flank)))
+    results = {p: fit.result for p, fit in fits.items()}
+    curves = {p: fit.curve for p, fit in fits.items()}
+    spans = {p: CSToothSpan(float(np.hypot(*fit.flank.tip_point)) if cs_tip_radius is None
+                            else cs_tip_radius, cs_root_radius)
+             for p, fit in fits.items()}
+    classes = {p: classify_pieces(fit.result, fit.boundary, spans[p]) for p, fit in fits.items()}
     exact = results["exact"]
     teeth = teeth_in_depth(exact.model, exact.profile, curves["exact"].tip_radius)
     tables = {(cs, kin): step(backlash(results[kin].model, results[kin].profile, curves[cs],
@@ -291,6 +271,6 @@ def analyze(gear, solver=None, trajectory_step_deg: float = 0.5,
     wg = -np.radians(np.arange(0.0, 90.0 + 1e-9, trajectory_step_deg))
     trajectories = {p: step(trajectory(results[p].model, results[p].profile, wg, curves[p]))
                     for p in principles}
-    return MeshingAnalysis(results=results, boundaries=boundaries, spans=spans, classes=classes,
-                           flanks=flanks, flank_curves=curves, teeth=teeth, backlash=tables,
+    return MeshingAnalysis(fits=dict(fits), spans=spans, classes=classes, teeth=teeth,
+                           backlash=tables,
                            trajectories=trajectories, seconds=time.perf_counter() - started)

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 
@@ -32,12 +32,8 @@ from .planar import polar_angle
 from .solver import ConjugateResult, CTPPiece
 from .tooth import DCAProfile
 
-if TYPE_CHECKING:
-    from .fitting import CSFlank
-
 __all__ = ["SweptBoundary", "swept_boundary", "CSToothSpan", "PieceClass", "classify_piece",
-           "classify_pieces", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM",
-           "active_points", "ActiveFlankFit", "fit_active_flank"]
+           "classify_pieces", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM", "active_points"]
 
 #: A CTP point deeper than this inside the swept region is undercut (0.1 um).
 UNDERCUT_TOLERANCE_MM = 1e-4
@@ -399,39 +395,3 @@ def active_points(boundary: SweptBoundary, tolerance: float = UNDERCUT_TOLERANCE
         return np.isfinite(depth) & (depth <= tolerance)
 
     return keep
-
-
-@dataclass(frozen=True)
-class ActiveFlankFit:
-    """The CS flank fitted to the active CTP points only (on the swept boundary to the
-    tolerance), with the boundary it was judged against and the points it was fitted to."""
-
-    flank: "CSFlank"
-    boundary: SweptBoundary
-    concave_points: np.ndarray
-    convex_points: np.ndarray
-
-
-def fit_active_flank(result: ConjugateResult, radii: int = 700,
-                     tolerance: float = UNDERCUT_TOLERANCE_MM) -> ActiveFlankFit:
-    """The swept boundary over the CTP's radial range (``radii`` samples) and the paper's
-    two-arc CS flank fitted to the CTP points on it: the one recipe that the analysis and the
-    solids share, so the backlash figures describe the CS that is built.
-
-    Raises
-    ------
-    DesignError
-        When the flank cannot be fitted (see ``fitting.synthesize_cs_flank``).
-    """
-    from .fitting import synthesize_cs_flank
-
-    ctp_radius = np.hypot(*np.vstack([piece.points for d in result.domains
-                                       for piece in d.pieces if piece.size]).T)
-    boundary = swept_boundary(result.model, result.profile,
-                              np.linspace(ctp_radius.min(), ctp_radius.max(), radii))
-    keep = active_points(boundary, tolerance)
-    flank = synthesize_cs_flank(result, keep)
-    concave = result.piece("CED-1", "convex").points
-    convex = result.piece("CED-2", "convex").points
-    return ActiveFlankFit(flank=flank, boundary=boundary, concave_points=concave[keep(concave)],
-                          convex_points=convex[keep(convex)])

@@ -14,7 +14,8 @@ import pytest
 
 from strainwave.cad.params import CircularSplineParams
 from strainwave.profiles import DOMAINS, REFERENCE_GEAR, SEGMENTS, solve
-from strainwave.profiles.analysis import FlankCurve, analyze, backlash, trajectory
+from strainwave.profiles.analysis import analyze, backlash, trajectory
+from strainwave.profiles.flank import FlankCurve
 from strainwave.profiles.fitting import sample_cs_flank, synthesize_cs_flank
 from strainwave.profiles.swept import CSToothSpan, classify_piece, ctp_flank, swept_boundary
 

@@ -22,31 +22,27 @@ from strainwave.profiles import SolverParams, deformation_model
 @pytest.fixture(scope="module")
 def checked():
     """The reference gear with CS teeth 5 um too thick: its parts and a short check."""
-    from strainwave.cad.interference import interference_check
-    from strainwave.cad.outline import active_cs_flank
-    from strainwave.cad.solids import build_circular_spline, build_flexspline
-    from strainwave.export.design import Design
+    from strainwave.cad.flank import active_cs_flank
+    from strainwave.cad.interference import CheckSettings, interference_check
+    from strainwave.cad.layout import drive_layout
+    from strainwave.cad.params import ExportParams
+    from strainwave.cad.solids import build_parts
 
-    design = Design("thick", GEAR, SolverParams(),
-                    circular_spline=CircularSplineParams(flank_offset=-0.005),
-                    check=CheckParams(angles=4))
-    fs_dims = design.flexspline.resolve(GEAR)
-    cs_dims = design.circular_spline.resolve(GEAR, fs_dims)
-    flank = active_cs_flank(GEAR).flank.offset(-0.005)
-    parts = (build_flexspline(GEAR, fs_dims), build_circular_spline(GEAR, flank, cs_dims))
-    report = interference_check(GEAR, design.solver, design.flexspline, design.circular_spline,
-                                design.check, volume_angles=1, parts=parts)
-    return design, parts, report
+    layout = drive_layout(GEAR, active_cs_flank(GEAR, SolverParams()), FlexsplineParams(),
+                          CircularSplineParams(flank_offset=-0.005))
+    parts = build_parts(layout)
+    report = interference_check(parts, CheckSettings.of(CheckParams(angles=4, volume_angles=1),
+                                                        ExportParams()))
+    return parts, report
 
 
 @pytest.fixture(scope="module")
 def assembly(checked, tmp_path_factory):
     from strainwave.export.interference_files import write_interference_assembly
 
-    design, parts, report = checked
+    parts, report = checked
     path = tmp_path_factory.mktemp("assembly") / "assembly.step"
-    written = write_interference_assembly(design, report, path, angle=math.radians(7.5),
-                                          parts=parts)
+    written = write_interference_assembly(parts, report, path, angle=math.radians(7.5))
     return written, report
 
 
@@ -90,7 +86,7 @@ def test_overlap_solids_are_the_2d_overlaps_over_the_width(checked):
     outlines simplified to 0.05 um move it by about 0.2 %)."""
     from strainwave.cad.assembly import overlap_solids
 
-    _, _, report = checked
+    _, report = checked
     regions = report.overlap_regions(math.radians(7.5))
     solids = overlap_solids([r.contours for r in regions], report.face_width)
     assert len(solids) == len(regions)

@@ -60,7 +60,7 @@ def test_build_writes_every_output_and_passes_every_check(built):
     assert done.stdout.count("  pass  ") == len(report["checks"])
     # Progress: stage lines with the elapsed time and bars on the analysis and the sweep.
     assert "[############################] 720/720" in done.stderr
-    assert "[############################] 10/10" in done.stderr
+    assert "[############################] 6/6" in done.stderr
     assert _leftovers(out.parent) == []
 
 

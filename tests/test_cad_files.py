@@ -269,9 +269,10 @@ def test_flexspline_toothed_ring_alone_matches_its_section(tmp_path):
     assert step_volume(shape) != pytest.approx(expected * (1 + 1e-5), rel=1e-6)
 
 
-def test_hat_flexspline_and_bolted_circular_spline(tmp_path, flank):
+def test_hat_flexspline_and_bolted_circular_spline(tmp_path, flank, analysis):
     """The other options, through a STEP round trip: the hat body as annular cylinders, the
     bolt holes as circles taken off the CS section."""
+    from strainwave.cad.layout import drive_layout
     from strainwave.cad.solids import build_circular_spline, build_flexspline
     from strainwave.export.cad_files import write_step
 
@@ -287,8 +288,10 @@ def test_hat_flexspline_and_bolted_circular_spline(tmp_path, flank):
     assert len(sub_shapes(hat, TopAbs_SOLID)) == 1
     assert step_volume(hat) == pytest.approx(ring + body, rel=1e-6)
 
-    cs = CircularSplineParams(bolt_holes=12, bolt_hole_diameter=3.4).resolve(GEAR, fs)
-    bolted = read_step(write_step(build_circular_spline(GEAR, flank, cs).solid,
+    bolts = CircularSplineParams(bolt_holes=12, bolt_hole_diameter=3.4)
+    cs = bolts.resolve(GEAR, fs)
+    layout = drive_layout(GEAR, analysis.fits["exact"], FlexsplineParams(shape="hat"), bolts)
+    bolted = read_step(write_step(build_circular_spline(layout).solid,
                                   tmp_path / "cs.step", "cs"))
     tip_r = float(np.hypot(*flank.tip_point))
     area = (math.pi * (cs.outer_diameter / 2) ** 2 - 12 * math.pi * 1.7**2

@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from strainwave.cad.outline import (Arc, Line, active_cs_flank, circular_spline_outline,
-                                    flexspline_outline)
+from strainwave.cad.flank import active_cs_flank
+from strainwave.cad.outline import Arc, Line, circular_spline_outline, flexspline_outline
 from strainwave.cad.params import (CircularSplineParams, ExportParams, FlexsplineParams,
                                    flexspline_root_radius, flexspline_tip_radius)
 from strainwave.export.design import (DesignFileError, design_from_mapping, design_to_mapping,

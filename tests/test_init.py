@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from strainwave.cad.outline import active_cs_flank, circular_spline_outline
+from strainwave.cad.flank import active_cs_flank
+from strainwave.cad.outline import circular_spline_outline
 from strainwave.cad.params import FLEXSPLINE_SHAPES
 from strainwave.export.cli import main
 from strainwave.export.commands import COMMAND_MODULES

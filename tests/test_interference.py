@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from strainwave.cad.clearance import check_angle, sweep_2d
+from strainwave.cad.flank import circular_spline_flank
 from strainwave.cad.sections import (cs_local_geometry, cs_ring_section, deformed_fs_section,
-                                     fs_tooth_outline, space_polyline)
-from strainwave.cad.outline import circular_spline_outline
+                                     fs_tooth_outline)
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR
 from strainwave.profiles.analysis import analyze
@@ -30,17 +30,17 @@ def setup():
     cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
     fs = fs_tooth_outline(GEAR)
 
-    def cs_for(flank):
-        outline = circular_spline_outline(GEAR, flank, cs_dims)
-        space = space_polyline(outline.flank, outline.root_radius)
-        return cs_local_geometry(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2), space
+    def cs_for(offset):
+        """The CS around a space and the CS flank it is made of, the flank moved by offset."""
+        flank = circular_spline_flank(GEAR, analysis.fits["exact"], cs_dims, offset)
+        return cs_local_geometry(flank, cs_dims.outer_diameter / 2), flank
 
     return analysis, fs, fs_dims, cs_dims, cs_for
 
 
 def test_reference_gear_does_not_interfere(setup):
     analysis, fs, _, _, cs_for = setup
-    cs, _ = cs_for(analysis.flanks["exact"])
+    cs, _ = cs_for(0.0)
     sweep = sweep_2d(analysis.results["exact"].model, fs, cs, ANGLES)
     assert sweep.min_clearance.min() > -TOLERANCE
     assert np.all(sweep.overlap_area == 0.0)
@@ -50,8 +50,8 @@ def test_reference_gear_does_not_interfere(setup):
 def test_thicker_cs_teeth_interfere_by_the_offset_minus_the_clearance(setup):
     analysis, fs, _, _, cs_for = setup
     model = analysis.results["exact"].model
-    nominal, _ = cs_for(analysis.flanks["exact"])
-    thick, _ = cs_for(analysis.flanks["exact"].offset(-0.005))
+    nominal, _ = cs_for(0.0)
+    thick, _ = cs_for(-0.005)
     angles = ANGLES[::3]
     base = sweep_2d(model, fs, nominal, angles)
     moved = sweep_2d(model, fs, thick, angles)
@@ -66,7 +66,7 @@ def test_thicker_cs_teeth_interfere_by_the_offset_minus_the_clearance(setup):
 
 def test_fs_turned_by_a_quarter_pitch_interferes(setup):
     analysis, fs, _, _, cs_for = setup
-    cs, _ = cs_for(analysis.flanks["exact"])
+    cs, _ = cs_for(0.0)
     quarter = 2 * math.pi / GEAR.flexspline_teeth / 4
     sweep = sweep_2d(analysis.results["exact"].model, fs, cs, ANGLES[:10], fs_rotation=quarter)
     assert np.all(sweep.min_clearance < -0.01)          # tens of microns deep
@@ -75,7 +75,7 @@ def test_fs_turned_by_a_quarter_pitch_interferes(setup):
 
 def test_mesh_clearance_agrees_with_the_analytic_backlash(setup):
     analysis, fs, _, _, cs_for = setup
-    cs, _ = cs_for(analysis.flanks["exact"])
+    cs, _ = cs_for(0.0)
     result = check_angle(analysis.results["exact"].model, fs, cs, 0.0)
     table = analysis.backlash["exact", "exact"]
     z1 = GEAR.flexspline_teeth
@@ -91,8 +91,8 @@ def test_mesh_clearance_agrees_with_the_analytic_backlash(setup):
 def test_volume_of_the_3d_overlap_is_area_times_width(setup):
     analysis, fs, fs_dims, cs_dims, cs_for = setup
     model = analysis.results["exact"].model
-    _, space = cs_for(analysis.flanks["exact"])
-    ring = cs_ring_section(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2)
+    _, flank = cs_for(0.0)
+    ring = cs_ring_section(flank, cs_dims.outer_diameter / 2)
     quarter = 2 * math.pi / GEAR.flexspline_teeth / 4
     fs_ring = deformed_fs_section(model, fs, 0.3, fs_dims.bore_radius, fs_rotation=quarter)
     area = (fs_ring ^ ring).area()
@@ -127,32 +127,35 @@ def test_deformed_fs_teeth_are_placed_around_the_whole_ring(setup):
 def parts():
     """The reference gear's parts as ``strainwave build`` makes them (cup FS), the CS nominal
     and with its teeth 5 um thicker."""
-    from strainwave.cad.outline import active_cs_flank
-    from strainwave.cad.solids import build_circular_spline, build_flexspline
+    from strainwave.cad.flank import active_cs_flank
+    from strainwave.cad.layout import drive_layout
+    from strainwave.cad.solids import DriveParts, build_circular_spline, build_flexspline
 
-    fs_dims = FlexsplineParams().resolve(GEAR)
-    cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
-    flank = active_cs_flank(GEAR).flank
-    return {"flexspline": build_flexspline(GEAR, fs_dims),
-            "nominal": build_circular_spline(GEAR, flank, cs_dims),
-            "thick": build_circular_spline(GEAR, flank.offset(-0.005), cs_dims)}
+    fit = active_cs_flank(GEAR)
+    layouts = {name: drive_layout(GEAR, fit, FlexsplineParams(),
+                                  CircularSplineParams(flank_offset=offset))
+               for name, offset in (("nominal", 0.0), ("thick", -0.005))}
+    flexspline = build_flexspline(GEAR, layouts["nominal"].flexspline)
+    return {name: DriveParts(layout, flexspline, build_circular_spline(layout))
+            for name, layout in layouts.items()}
 
 
-def _report(parts, cs: str, offset: float):
-    from strainwave.cad.interference import interference_check
-    from strainwave.cad.params import CheckParams
-    from strainwave.profiles import SolverParams
+def _report(parts):
+    from strainwave.cad.interference import CheckSettings, interference_check
+    from strainwave.cad.params import ExportParams
 
-    return interference_check(GEAR, SolverParams(), FlexsplineParams(),
-                              CircularSplineParams(flank_offset=offset), CheckParams(),
-                              angles=ANGLES[::4], volume_angles=2,
-                              parts=(parts["flexspline"], parts[cs]))
+    export = ExportParams()
+    settings = CheckSettings(principle="exact", tolerance=TOLERANCE, angles=tuple(ANGLES[::4]),
+                             mesh_tolerance=export.stl_tolerance,
+                             mesh_angular_tolerance=export.stl_angular_tolerance,
+                             volume_angles=2)
+    return interference_check(parts, settings)
 
 
 @pytest.fixture(scope="module")
 def reports(parts):
     """interference_check on the parts: 23 angles, 3D at 2 of them plus the worst."""
-    return {"nominal": _report(parts, "nominal", 0.0), "thick": _report(parts, "thick", -0.005)}
+    return {"nominal": _report(parts["nominal"]), "thick": _report(parts["thick"])}
 
 
 def test_part_mesh_overlap_volume_is_area_times_width(reports):
@@ -208,7 +211,7 @@ def test_the_cs_mesh_is_the_stl_triangulation(parts, tmp_path):
     from strainwave.export.cad_files import write_stl
 
     export = ExportParams()
-    solid = parts["nominal"].solid
+    solid = parts["nominal"].circular_spline.solid
     path = write_stl(solid, tmp_path / "cs.stl", export.stl_tolerance,
                      export.stl_angular_tolerance)
     mesh = mesh_part(solid, export.stl_tolerance, export.stl_angular_tolerance).triangles()
@@ -249,9 +252,10 @@ def test_fs_band_mesh_keeps_its_volume_when_deformed(parts, setup):
     analysis = setup[0]
     export = ExportParams()
     tolerances = export.stl_tolerance, export.stl_angular_tolerance
-    fs = parts["flexspline"]
+    fs = parts["nominal"].flexspline
     meshes = mesh_interference(GEAR, mesh_part(fs.solid, *tolerances).triangles(),
-                               mesh_part(parts["nominal"].solid, *tolerances).triangles(),
+                               mesh_part(parts["nominal"].circular_spline.solid,
+                                         *tolerances).triangles(),
                                fs.face_width, *tolerances)
     assert meshes.band == (0.0, fs.face_width)
     assert meshes.triangles["flexspline_band"] < meshes.triangles["flexspline"]
@@ -265,9 +269,8 @@ def test_fs_band_mesh_keeps_its_volume_when_deformed(parts, setup):
     # and the overlap volume is the 2D overlap area times the width.
     quarter = 2 * math.pi / GEAR.flexspline_teeth / 4
     overlap = meshes.overlap(model, 0.3, fs_rotation=quarter)
-    _, space = setup[4](analysis.flanks["exact"])
-    ring = cs_ring_section(space, GEAR.circular_spline_teeth,
-                           setup[3].outer_diameter / 2)
+    _, flank = setup[4](0.0)
+    ring = cs_ring_section(flank, setup[3].outer_diameter / 2)
     area = (deformed_fs_section(model, fs_tooth_outline(GEAR), 0.3, setup[2].bore_radius,
                                 fs_rotation=quarter) ^ ring).area()
     assert overlap.volume > 0.1

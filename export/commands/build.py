@@ -52,33 +52,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also copy the picture of both parts (parts.png) to this PNG")
 
 
-def _validate(design) -> None:
-    """Everything that can refuse the design, before the CAD kernel loads (well under a
-    second), so that a design refused here gets one line only: the CS flank of both
-    principles (the exact one is built, the approximate one is analysed beside it) and the
-    part dimensions against the flank."""
-    from strainwave.cad.outline import built_cs_flank, circular_spline_outline
-    from strainwave.profiles import ConjugationError, solve
-    from strainwave.profiles.swept import fit_active_flank
-
-    flank = built_cs_flank(design.gear, design.solver, design.circular_spline.flank_offset)
-    approximate = solve(design.gear, "approximate", "kinematic", design.solver)
-    try:
-        if not approximate.success:
-            raise ConjugationError(f"the conjugate solution failed: {approximate.message}")
-        fit_active_flank(approximate)
-    except ConjugationError as err:
-        raise ConjugationError(f"the approximate principle (analysed beside the exact one in "
-                               f"every build): {err}") from None
-    fs_dims = design.flexspline.resolve(design.gear)
-    cs_dims = design.circular_spline.resolve(design.gear, fs_dims)
-    circular_spline_outline(design.gear, flank, cs_dims)
-
-
 def run(args: argparse.Namespace) -> int:
     from strainwave.profiles import DesignError
 
-    from ..pipeline import build_design, write_build_log
+    from ..pipeline import build_design, prepare_build, write_build_log
     from ..progress import Progress
 
     design = read_design(args)
@@ -95,7 +72,9 @@ def run(args: argparse.Namespace) -> int:
     if problem:
         raise InputError(problem)
     try:
-        _validate(design)
+        # Everything that can refuse the design, before any output and before the CAD
+        # kernel loads: the solves and fits (once: the build goes on with them), the parts.
+        prepared = prepare_build(design)
     except DesignError as err:
         raise design_error(design, "built", err) from None
 
@@ -108,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         with staged_folder(out, extra) as staging:
             try:
-                result = build_design(design, staging, progress)
+                result = build_design(prepared, staging, progress)
             except DesignError as err:
                 raise design_error(design, "built", err) from None
             write_build_log(progress.stages, progress.elapsed, staging / "build.log")

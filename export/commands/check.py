@@ -80,20 +80,23 @@ def run(args: argparse.Namespace) -> int:
                              "angle in degrees")
     if args.out is not None and (problem := _output_problem(args.out)):
         raise InputError(problem)
-    angles = None
+    check = design.check
     if args.angles is not None:
-        angles = [2 * math.pi * i / args.angles for i in range(args.angles)]
+        check = dataclasses.replace(check, angles=args.angles)
+    if args.principle is not None:
+        check = dataclasses.replace(check, principle=args.principle)
     try:
-        from strainwave.cad.interference import interference_check
+        from strainwave.cad.flank import active_cs_flank
+        from strainwave.cad.interference import CheckSettings, interference_check
+        from strainwave.cad.layout import drive_layout
         from strainwave.cad.solids import build_parts
 
         # The parts once, for the mesh check and the assembly.
-        parts = build_parts(design.gear, design.solver, design.flexspline,
-                            design.circular_spline)
-        report = interference_check(design.gear, design.solver, design.flexspline,
-                                    design.circular_spline, design.check, angles,
-                                    args.principle, progress=_progress, parts=parts,
-                                    export_params=design.export)
+        layout = drive_layout(design.gear, active_cs_flank(design.gear, design.solver),
+                              design.flexspline, design.circular_spline)
+        parts = build_parts(layout)
+        report = interference_check(parts, CheckSettings.of(check, design.export),
+                                    progress=_progress)
     except DesignError as err:
         raise design_error(design, "checked", err) from None
     from ..interference_files import check_to_dict
@@ -102,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
     assembly = None
     if args.out is not None:
         theta = None if args.assembly_angle is None else math.radians(args.assembly_angle)
-        assembly = _write_outputs(design, report, parts, args.out, theta)
+        assembly = _write_outputs(design.name, report, parts, args.out, theta)
         data["assembly"] = {"angle_deg": math.degrees(assembly.angle),
                             "overlap_solids": assembly.overlaps,
                             "files": list(OUT_FILES), "folder": str(args.out)}
@@ -132,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _write_outputs(design, report, parts, out: Path, theta: float | None):
+def _write_outputs(name: str, report, parts, out: Path, theta: float | None):
     """interference.csv and assembly.step into ``out``, all or nothing."""
     from strainwave.profiles import DesignError
 
@@ -141,11 +144,11 @@ def _write_outputs(design, report, parts, out: Path, theta: float | None):
     try:
         with staged_folder(out) as staging:
             write_interference_csv(report, staging / OUT_FILES[0])
-            assembly = write_interference_assembly(design, report, staging / OUT_FILES[1],
-                                                   angle=theta, parts=parts)
+            assembly = write_interference_assembly(parts, report, staging / OUT_FILES[1],
+                                                   angle=theta)
     except OSError as err:
         raise InputError(f"cannot write {str(err.filename or out)!r}: "
                          f"{err.strerror or err}") from None
     except DesignError as err:
-        raise InputError(f"design {design.name!r}: assembly.step cannot be made: {err}") from None
+        raise InputError(f"design {name!r}: assembly.step cannot be made: {err}") from None
     return dataclasses.replace(assembly, path=out / OUT_FILES[1])

@@ -21,20 +21,20 @@ _CHILD = r"""
 import json, math, resource, sys, time
 from pathlib import Path
 t0 = time.perf_counter()
+from strainwave.cad.layout import drive_layout
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
-from strainwave.cad.solids import build_circular_spline, build_flexspline
+from strainwave.cad.solids import build_parts
 from strainwave.export.cad_files import write_step, write_stl
 from strainwave.profiles import REFERENCE_GEAR, solve
-from strainwave.profiles.fitting import synthesize_cs_flank
+from strainwave.profiles.flank import fit_all_points
 stages = {"import": time.perf_counter() - t0}
 out = Path(sys.argv[1])
 start = time.perf_counter()
-flank = synthesize_cs_flank(solve(REFERENCE_GEAR))
-fs = FlexsplineParams().resolve(REFERENCE_GEAR)
-cs = CircularSplineParams().resolve(REFERENCE_GEAR, fs)
+layout = drive_layout(REFERENCE_GEAR, fit_all_points(solve(REFERENCE_GEAR)), FlexsplineParams(),
+                      CircularSplineParams())
 stages["solve + fit"] = time.perf_counter() - start
 t = time.perf_counter()
-parts = [build_flexspline(REFERENCE_GEAR, fs), build_circular_spline(REFERENCE_GEAR, flank, cs)]
+parts = list(build_parts(layout))
 stages["build both"] = time.perf_counter() - t
 t = time.perf_counter()
 for part in parts:

@@ -18,10 +18,11 @@ import warnings
 import numpy as np
 
 from strainwave.cad.clearance import sweep_2d
+from strainwave.cad.layout import drive_layout
 from strainwave.cad.mesh_check import mesh_interference
 from strainwave.cad.meshing import mesh_part
 from strainwave.cad.params import CircularSplineParams, ExportParams, FlexsplineParams
-from strainwave.cad.sections import cs_local_geometry, fs_tooth_outline, space_polyline
+from strainwave.cad.sections import cs_local_geometry, fs_tooth_outline
 from strainwave.cad.solids import build_circular_spline, build_flexspline
 from strainwave.profiles import REFERENCE_GEAR as GEAR
 from strainwave.profiles.analysis import analyze
@@ -40,18 +41,16 @@ def main() -> None:
     warnings.simplefilter("ignore", DeprecationWarning)
     start = time.perf_counter()
     analysis = analyze(GEAR)
-    fs_dims = FlexsplineParams().resolve(GEAR)
-    cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
-    flexspline = build_flexspline(GEAR, fs_dims)
-    circular = {name: build_circular_spline(GEAR, analysis.flanks["exact"].offset(offset),
-                                            cs_dims)
-                for name, offset in (("nominal", 0.0), ("5 um thicker", -0.005))}
+    layouts = {name: drive_layout(GEAR, analysis.fits["exact"], FlexsplineParams(),
+                                  CircularSplineParams(flank_offset=offset))
+               for name, offset in (("nominal", 0.0), ("5 um thicker", -0.005))}
+    flexspline = build_flexspline(GEAR, layouts["nominal"].flexspline)
+    circular = {name: build_circular_spline(layout) for name, layout in layouts.items()}
     print(f"set-up (analysis, both parts, cup FS): {time.perf_counter() - start:.2f} s")
 
     model = analysis.results["exact"].model
-    outline = circular["nominal"].outline
-    space = space_polyline(outline.flank, outline.root_radius)
-    cs = cs_local_geometry(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2)
+    nominal = layouts["nominal"]
+    cs = cs_local_geometry(nominal.flank, nominal.circular_spline.outer_diameter / 2)
     fs = fs_tooth_outline(GEAR)
     angles = np.linspace(0.0, 2 * math.pi, 720, endpoint=False)
     start = time.perf_counter()
