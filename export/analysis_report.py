@@ -11,10 +11,13 @@ from strainwave.profiles import ParameterError
 from strainwave.profiles.analysis import MeshingAnalysis, analyze, analyze_fits
 from strainwave.profiles.swept import UNDERCUT_TOLERANCE_MM
 
+from .solution import arc_dict
+
 if TYPE_CHECKING:
     from .design import Design
 
-__all__ = ["cs_tooth_span", "analyze_design", "analysis_to_dict", "analysis_table", "COMBINATIONS"]
+__all__ = ["cs_tooth_span", "analyze_design", "analysis_to_dict", "analysis_table",
+           "COMBINATIONS"]
 
 #: (CS principle, kinematics) in the order of the report columns.
 COMBINATIONS: tuple[tuple[str, str], ...] = (("exact", "exact"), ("approximate", "approximate"),
@@ -61,11 +64,6 @@ def _um(value: float) -> float | None:
     return None if not np.isfinite(value) else float(value * 1e3)
 
 
-def _arc(fit) -> dict[str, Any]:
-    return {"center_mm": [float(v) for v in fit.center], "radius_mm": fit.radius,
-            "rms_um": fit.rms_um, "max_um": fit.max_um, "points": int(fit.residual_um.size)}
-
-
 def analysis_to_dict(analysis: MeshingAnalysis) -> dict[str, Any]:
     """One JSON object: backlash table, CTP piece classes, trajectories, CS flanks."""
     deg = math.degrees(1.0)
@@ -110,8 +108,8 @@ def analysis_to_dict(analysis: MeshingAnalysis) -> dict[str, Any]:
         boundary[principle] = {src: [list(r) for r in b.runs(src)]
                                for src in ("tip corner", "tip flat", "convex", "tangent",
                                            "concave", "root corner") if b.runs(src)}
-    flanks = {p: {"concave": _arc(f.concave) | {"fitted_to": "CED-1 convex (active points)"},
-                  "convex": _arc(f.convex) | {"fitted_to": "CED-2 convex (active points)"},
+    flanks = {p: {"concave": arc_dict(f.concave) | {"fitted_to": "CED-1 convex (active points)"},
+                  "convex": arc_dict(f.convex) | {"fitted_to": "CED-2 convex (active points)"},
                   "tangent_length_mm": f.tangent_length,
                   "tip_radius_mm": analysis.flank_curves[p].tip_radius,
                   "root_radius_mm": analysis.flank_curves[p].root_radius}

@@ -1,7 +1,9 @@
 """The conjugate solution as JSON-ready data and as a readable table.
 
 Angles leave the program in degrees, lengths in mm, fit residuals in microns (the keys say
-which).
+which). ``strainwave solve`` shows both CS flank fits of the solution: to all CTP points of
+CED-1 convex and CED-2 convex (the paper's recipe) and to the active ones only (on the swept
+boundary), the fit the analysis uses and the parts are made from (exact principle).
 """
 
 from __future__ import annotations
@@ -11,18 +13,38 @@ from typing import Any
 
 import numpy as np
 
+from strainwave.cad.flank import BUILT_PRINCIPLE
 from strainwave.profiles import ConjugateResult, DesignError
-from strainwave.profiles.fitting import CSFlank, synthesize_cs_flank
+from strainwave.profiles.fitting import CSFlank
+from strainwave.profiles.flank import FitPoints, FlankFit, fit_active_flank, fit_all_points
 
-__all__ = ["solution_to_dict", "solution_table", "fit_flank"]
+__all__ = ["solution_to_dict", "solution_table", "fit_flanks", "fits_to_dict", "arc_dict"]
+
+#: What each fit of :func:`fit_flanks` was fitted to, in the order they are shown.
+FIT_NOTES: dict[str, str] = {
+    "all": "all CTP points of CED-1 convex and CED-2 convex (the paper's recipe)",
+    "active": "the active CTP points only, those on the swept boundary (errata 6), as the "
+              "meshing analysis fits them",
+}
 
 
-def fit_flank(result: ConjugateResult) -> tuple[CSFlank | None, str]:
-    """The synthesised CS flank, or None and the reason when it cannot be made."""
-    try:
-        return synthesize_cs_flank(result), ""
-    except DesignError as err:
-        return None, str(err)
+def fit_flanks(result: ConjugateResult) -> dict[FitPoints, tuple[FlankFit | None, str]]:
+    """Both CS flank fits of ``result``, "all" and "active": each the fit, or None and the
+    reason when it cannot be made."""
+    fits: dict[FitPoints, tuple[FlankFit | None, str]] = {}
+    for points, fit in (("all", fit_all_points), ("active", fit_active_flank)):
+        try:
+            fits[points] = (fit(result), "")
+        except DesignError as err:
+            fits[points] = (None, str(err))
+    return fits
+
+
+def parts_fit(result: ConjugateResult) -> dict[str, Any]:
+    """The fit the parts are made from, and whether it is a fit of ``result``."""
+    return {"principle": BUILT_PRINCIPLE, "method": "kinematic", "points": "active",
+            "this_solution": (result.principle, result.method) == (BUILT_PRINCIPLE,
+                                                                    "kinematic")}
 
 
 def _range(values: np.ndarray, scale: float = 1.0) -> list[float] | None:
@@ -33,9 +55,28 @@ def _pairs(points: np.ndarray) -> list[list[float]]:
     return [[float(x), float(y)] for x, y in points]
 
 
-def _arc(fit) -> dict[str, Any]:
+def arc_dict(fit) -> dict[str, Any]:
+    """One fitted circle (:class:`~strainwave.profiles.fitting.CircleFit`): centre and radius
+    (mm), residuals (um) and how many points it was fitted to."""
     return {"center_mm": [float(v) for v in fit.center], "radius_mm": fit.radius,
             "rms_um": fit.rms_um, "max_um": fit.max_um, "points": int(fit.residual_um.size)}
+
+
+def fits_to_dict(result: ConjugateResult,
+                 fits: dict[FitPoints, tuple[FlankFit | None, str]]) -> dict[str, Any]:
+    """Both fits of :func:`fit_flanks` as JSON: per fit what it was fitted to, the arcs with
+    the points fitted and the CTP points of their piece, the tangent, or why it failed; and
+    which fit the parts are made from."""
+    out: dict[str, Any] = {}
+    for points, (fit, message) in fits.items():
+        entry: dict[str, Any] = {"fitted_to": FIT_NOTES[points], "message": message}
+        if fit is not None:
+            concave_ctp, convex_ctp = fit.ctp_points
+            entry |= {"concave": arc_dict(fit.flank.concave) | {"ctp_points": concave_ctp},
+                      "convex": arc_dict(fit.flank.convex) | {"ctp_points": convex_ctp},
+                      "tangent_length_mm": fit.flank.tangent_length}
+        out[points] = entry
+    return out | {"parts": parts_fit(result)}
 
 
 def solution_to_dict(result: ConjugateResult, flank: CSFlank | None, flank_message: str = "",
@@ -59,8 +100,8 @@ def solution_to_dict(result: ConjugateResult, flank: CSFlank | None, flank_messa
     cs_arcs: dict[str, Any] | None = None
     if flank is not None:
         cs_arcs = {
-            "concave": _arc(flank.concave) | {"fitted_to": "CED-1 convex"},
-            "convex": _arc(flank.convex) | {"fitted_to": "CED-2 convex"},
+            "concave": arc_dict(flank.concave) | {"fitted_to": "CED-1 convex"},
+            "convex": arc_dict(flank.convex) | {"fitted_to": "CED-2 convex"},
             "tangent": {"start_mm": [float(v) for v in flank.tangent_start],
                         "end_mm": [float(v) for v in flank.tangent_end],
                         "length_mm": flank.tangent_length},
@@ -92,8 +133,9 @@ def solution_to_dict(result: ConjugateResult, flank: CSFlank | None, flank_messa
     }
 
 
-def solution_table(result: ConjugateResult, flank: CSFlank | None, flank_message: str = "") -> str:
-    """A plain-text report of the solution for a terminal."""
+def solution_table(result: ConjugateResult,
+                   fits: dict[FitPoints, tuple[FlankFit | None, str]]) -> str:
+    """A plain-text report of the solution and both CS flank fits for a terminal."""
     deg = math.degrees(1.0)
     lines = [
         f"strainwave solve: {result.principle} principle, {result.method} method "
@@ -114,15 +156,24 @@ def solution_table(result: ConjugateResult, flank: CSFlank | None, flank_message
                 continue
             lines.append(f"{domain.name:<7} {p.segment:<8} {p.s.min():8.4f} {p.s.max():8.4f} "
                          f"{p.phi1.min() * deg:10.3f} {p.phi1.max() * deg:9.3f} {p.size:6d}")
-    lines.append("")
-    if flank is None:
-        lines.append(f"CS arcs: not fitted - {flank_message}")
-    else:
-        lines.append("CS flank (fitted arcs, CS frame):")
-        for name, fit, src in (("concave", flank.concave, "CED-1 convex"),
-                               ("convex", flank.convex, "CED-2 convex")):
-            lines.append(f"  {name:<8} centre ({fit.center[0]:.6f}, {fit.center[1]:.6f}) mm  "
-                         f"radius {fit.radius:.6f} mm  rms {fit.rms_um:.3f} um  "
-                         f"max {fit.max_um:.3f} um  (fitted to {src})")
-        lines.append(f"  tangent  length {flank.tangent_length:.6f} mm")
+    lines += ["", "CS flank (fitted arcs and their common tangent, CS frame), two fits:"]
+    for points, (fit, message) in fits.items():
+        lines.append(f"  fitted to {FIT_NOTES[points]}:")
+        if fit is None:
+            lines.append(f"    not fitted - {message}")
+            continue
+        for name, circle, src, total in (("concave", fit.flank.concave, "CED-1 convex",
+                                          fit.ctp_points[0]),
+                                         ("convex", fit.flank.convex, "CED-2 convex",
+                                          fit.ctp_points[1])):
+            lines.append(f"    {name:<8} centre ({circle.center[0]:.6f}, {circle.center[1]:.6f})"
+                         f" mm  radius {circle.radius:.6f} mm  rms {circle.rms_um:.3f} um  "
+                         f"max {circle.max_um:.3f} um  ({circle.residual_um.size} of {total} "
+                         f"{src} points)")
+        lines.append(f"    tangent  length {fit.flank.tangent_length:.6f} mm")
+    made = parts_fit(result)
+    lines.append(f"the parts are made from the active-point fit of the {made['principle']} "
+                 f"principle ({made['method']} method)"
+                 + (": the second fit above" if made["this_solution"] else
+                    f", not from a fit of this solution ({result.principle}, {result.method})"))
     return "\n".join(lines)

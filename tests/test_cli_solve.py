@@ -56,6 +56,27 @@ def test_json_matches_the_library(exact_json):
     np.testing.assert_allclose(np.array(seg["ctp_mm"]), piece.points, atol=1e-12)
 
 
+def test_json_reports_both_flank_fits_with_their_point_counts(exact_json):
+    """All CTP points (the paper's recipe, also ``cs_arcs``) and the active ones (the parts'
+    fit): the counts are the library's, and only the active fit leaves points out."""
+    from strainwave.profiles.flank import fit_active_flank
+
+    fits = exact_json["cs_flank_fits"]
+    active = fit_active_flank(solve(REFERENCE_GEAR))
+    assert fits["parts"] == {"principle": "exact", "method": "kinematic", "points": "active",
+                             "this_solution": True}
+    for arc, points in (("concave", active.concave_points), ("convex", active.convex_points)):
+        assert fits["all"][arc]["points"] == fits["all"][arc]["ctp_points"]
+        paper = {k: v for k, v in fits["all"][arc].items() if k != "ctp_points"}
+        assert paper == {k: v for k, v in exact_json["cs_arcs"][arc].items() if k != "fitted_to"}
+        assert fits["active"][arc]["points"] == len(points)
+        assert fits["active"][arc]["ctp_points"] == fits["all"][arc]["ctp_points"]
+        assert fits["active"][arc]["radius_mm"] == getattr(active.flank, arc).radius
+    # The reference gear's CED-2 convex piece is partly undercut: the fits differ there.
+    assert fits["active"]["convex"]["points"] < fits["active"]["convex"]["ctp_points"]
+    assert fits["active"]["convex"]["radius_mm"] != fits["all"]["convex"]["radius_mm"]
+
+
 def test_approximate_reports_deformed_curve_angle():
     done = run_cli("solve", "--json", "--principle", "approximate", "--method", "envelope")
     assert done.returncode == 0, done.stderr
@@ -75,6 +96,9 @@ def test_table_output_is_readable():
     assert done.returncode == 0, done.stderr
     assert "CED-1" in done.stdout and "CED-2" in done.stdout and "(deg)" in done.stdout
     assert "radius" in done.stdout and "rms" in done.stdout
+    assert "(405 of 405 CED-2 convex points)" in done.stdout            # all points
+    assert "(310 of 405 CED-2 convex points)" in done.stdout            # the active ones
+    assert "the parts are made from the active-point fit of the exact principle" in done.stdout
 
 
 BAD_INPUT = [
