@@ -42,6 +42,10 @@ class InterferenceSweep:
     pair_area: list[dict[tuple[int, int], float]]
     teeth_checked: np.ndarray
 
+    def interferes(self, tolerance: float) -> bool:
+        """True when some overlap is deeper than ``tolerance`` (mm)."""
+        return bool(np.min(self.min_clearance) < -tolerance)
+
     @property
     def worst_index(self) -> int:
         """Angle index of the largest overlap area, or of the smallest clearance if none."""
@@ -137,9 +141,10 @@ def check_angle(model: DeformationModel, fs: FSToothOutline, cs: CSLocalGeometry
     z1, z2 = model.gear.flexspline_teeth, model.gear.circular_spline_teeth
     all_teeth = np.arange(z1)
     corner = fs.working[np.argmax(fs.working[:, 1])][None, :]
-    tips = tooth_frames(model, theta, all_teeth, fs_rotation).place(corner)
-    teeth = all_teeth[np.hypot(tips[:, 0, 0], tips[:, 0, 1]) > cs.tip_radius - reach]
-    frames = tooth_frames(model, theta, teeth, fs_rotation)
+    every = tooth_frames(model, theta, all_teeth, fs_rotation)
+    tips = every.place(corner)
+    checked = np.hypot(tips[:, 0, 0], tips[:, 0, 1]) > cs.tip_radius - reach
+    teeth, frames = all_teeth[checked], every.take(checked)
     work, polar = frames.place(fs.working), frames.polar
     space = np.rint(polar / cs.pitch).astype(int)
     local = rotate(work, (-space * cs.pitch)[:, None])
@@ -162,8 +167,7 @@ def check_angle(model: DeformationModel, fs: FSToothOutline, cs: CSLocalGeometry
             side[near[hit]] = deepest[hit].argmax(axis=1)
         # CS tip corners inside a tooth (a corner can dig in between two samples); a corner
         # right of the space axis belongs to CS tooth k.
-        polys = rotate(tooth_frames(model, theta, teeth[near], fs_rotation).place(fs.polygon),
-                       (-space[near] * cs.pitch)[:, None])
+        polys = rotate(frames.take(near).place(fs.polygon), (-space[near] * cs.pitch)[:, None])
         corners_in = _inside_polygons(cs.corners, polys)
         for n in np.flatnonzero(corners_in.any(axis=1)):
             corners = cs.corners[corners_in[n]]

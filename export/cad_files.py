@@ -29,7 +29,7 @@ from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
 from OCP.XCAFDoc import XCAFDoc_ColorType, XCAFDoc_DocumentTool
 from OCP.XSControl import XSControl_WorkSession
 
-from strainwave.cad.meshing import mesh_part
+from strainwave.cad.meshing import MeshedSolid
 
 __all__ = ["write_step", "write_assembly_step", "write_stl", "STEP_SCHEMA"]
 
@@ -96,23 +96,19 @@ def _write_xcaf(parts, path: str | Path, name: str) -> Path:
     return path
 
 
-def write_stl(shape, path: str | Path, tolerance: float, angular_tolerance: float) -> Path:
-    """Mesh ``shape`` with an absolute chordal deviation ``tolerance`` (mm) and
-    ``angular_tolerance`` (rad) (:func:`~strainwave.cad.meshing.mesh_part`) and write it as a
-    binary STL.
+def write_stl(meshed: MeshedSolid, path: str | Path) -> Path:
+    """Write the triangles of ``meshed`` (:func:`~strainwave.cad.meshing.mesh_part`: an
+    absolute chordal and an angular tolerance) as a binary STL.
 
     OCCT meshes shared edges once for both faces, so the facets of a valid solid meet
     vertex to vertex: the STL is watertight.
 
     Raises
     ------
-    DesignError
-        When OCCT cannot mesh the shape.
     OSError
         When the file cannot be written.
     """
     path = Path(path)
-    meshed = mesh_part(shape, tolerance, angular_tolerance)
     writer = StlAPI_Writer()
     writer.ASCIIMode = False
     if not writer.Write(meshed.shape, str(path)):

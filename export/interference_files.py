@@ -32,9 +32,9 @@ OVERLAP_COLOUR = (1.0, 0.0, 0.0)
 
 
 def write_interference_csv(report, path: str | Path) -> Path:
-    """Write the sweep of ``report`` (an :class:`~strainwave.cad.interference.
-    InterferenceReport`) as CSV: a header row (:data:`CSV_COLUMNS`), then one row per WG
-    angle; returns ``path``."""
+    """Write the sweep of ``report`` (an :class:`~strainwave.cad.check.InterferenceReport`)
+    as CSV: a header row (:data:`CSV_COLUMNS`), then one row per WG angle; returns
+    ``path``."""
     from .tables import write_csv
 
     sweep = report.sweep
@@ -56,12 +56,12 @@ class AssemblyFile:
     overlaps: int
 
 
-def write_interference_assembly(parts, report, path: str | Path,
+def write_interference_assembly(parts, settings, sweep, path: str | Path,
                                 angle: float | None = None) -> AssemblyFile:
     """Write ``assembly.step`` of the built ``parts`` (a :class:`~strainwave.cad.solids.
-    DriveParts`) and their check ``report`` at WG ``angle`` (rad; default the report's worst
-    angle). The FS is deformed by the model the check used (:func:`~strainwave.cad.assembly.
-    deformed_flexspline_solid`, its toothed ring).
+    DriveParts`) checked with ``settings`` at WG ``angle`` (rad; default the worst angle of
+    the 2D ``sweep``). The FS is deformed by the settings' model (:func:`~strainwave.cad.
+    assembly.deformed_flexspline_solid`, its toothed ring).
 
     Raises
     ------
@@ -71,15 +71,18 @@ def write_interference_assembly(parts, report, path: str | Path,
         When a solid cannot be made.
     """
     from strainwave.cad.assembly import deformed_flexspline_solid, overlap_solids
+    from strainwave.cad.check import overlap_regions
+    from strainwave.profiles import deformation_model
 
     from .cad_files import write_assembly_step
 
-    theta = report.worst["angle"] if angle is None else float(angle)
-    fs_dims = parts.layout.flexspline
-    flexspline = deformed_flexspline_solid(report.model, theta, fs_dims.bore_radius,
-                                           fs_dims.face_width)
-    regions = report.overlap_regions(theta)
-    solids = overlap_solids([region.contours for region in regions], report.face_width)
+    layout = parts.layout
+    theta = float(sweep.angles[sweep.worst_index]) if angle is None else float(angle)
+    fs_dims = layout.flexspline
+    flexspline = deformed_flexspline_solid(deformation_model(layout.gear, settings.principle),
+                                           theta, fs_dims.bore_radius, fs_dims.face_width)
+    regions = overlap_regions(layout, settings, theta)
+    solids = overlap_solids([region.contours for region in regions], layout.band_width)
     products = [(parts.circular_spline.solid, "circular_spline", CS_COLOUR),
                 (flexspline, "flexspline_deformed", FS_COLOUR)]
     products += [(solid, f"overlap_{i}", OVERLAP_COLOUR) for i, solid in enumerate(solids, 1)]

@@ -1,18 +1,18 @@
 """The whole ``strainwave build`` pipeline for one design, written into one folder.
 
-Stages, in order (each shown by :class:`~strainwave.export.progress.Progress`):
+Stages (each shown by :class:`~strainwave.export.progress.Progress`):
 
-0. (:func:`prepare_build`, before any output) solve both principles and fit their CS flanks
-   to the active CTP points, once per build; lay out the parts;
-1. the meshing analysis of those fits (CEDs, swept region, backlash of every tooth, tooth #1
-   trajectory) and the envelope method's cross-check;
-2. the flexspline and circular-spline solids (the CS from the exact principle's active flank,
-   moved by ``circular_spline.flank_offset``);
-3. STEP and STL of both parts;
-4. the interference check over one WG turn (2D sweep, 3D volumes on the part meshes) and its
-   exports, ``interference.csv`` and ``assembly.step``;
-5. CSV tables, PNG plots, the parts picture;
-6. ``report.json`` and ``report.html``.
+0. (:func:`prepare_build`, before any output and before the CAD kernel) solve both
+   principles and fit their CS flanks to the active CTP points, once per build; lay out the
+   parts (the CS from the exact principle's fit, moved by ``circular_spline.flank_offset``);
+1. in the main process, the CAD kernel: the flexspline and circular-spline solids, STEP and
+   STL of both parts (one mesh per part, the one the 3D check uses), ``assembly.step``;
+2. meanwhile in a worker process (:mod:`strainwave.export.build_jobs`): the 2D interference
+   sweep over one WG turn, the meshing analysis of the fits (CEDs, swept region, backlash of
+   every tooth, tooth #1 trajectory) and the envelope method's cross-check, the CSV tables
+   and PNG plots, then the 3D check on the part meshes and the STL read-back with
+   ``parts.png``;
+3. ``interference.csv``, ``report.json`` and ``report.html``.
 
 :func:`build_design` writes into a folder the caller provides (an empty staging folder: the
 command makes the set atomic). ``report.json`` holds only figures that depend on the design,
@@ -22,7 +22,7 @@ so two runs of one design give the same file; run times go to ``build.log``.
 from __future__ import annotations
 
 import json
-import math
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -92,25 +92,6 @@ def _drop_seconds(data: Any) -> Any:
     return data
 
 
-def _method_agreement(kinematic, envelope) -> tuple[float, int]:
-    """Largest conjugate-angle difference (rad) between the two meshing methods over the
-    pieces both found, and how many (domain, segment) pieces differ in size."""
-    worst, mismatched = 0.0, 0
-    for dk, de in zip(kinematic.domains, envelope.domains):
-        for pk, pe in zip(dk.pieces, de.pieces):
-            if pk.size != pe.size or not np.array_equal(pk.s, pe.s):
-                mismatched += 1
-            elif pk.size:
-                worst = max(worst, float(np.max(np.abs(pk.phi1 - pe.phi1))))
-    return worst, mismatched
-
-
-def _stl_triangles(path: Path) -> int:
-    with path.open("rb") as handle:
-        handle.seek(80)
-        return int.from_bytes(handle.read(4), "little")
-
-
 def _part_dict(part, solid: dict[str, Any], stl: dict[str, Any]) -> dict[str, Any]:
     outline = part.outline
     return {"teeth": outline.teeth, "tip_radius_mm": outline.tip_radius,
@@ -159,6 +140,11 @@ def prepare_build(design) -> PreparedBuild:
 def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> BuildResult:
     """Run every stage for a prepared design and write all outputs into ``folder``.
 
+    The main process makes the solids, their files and the assembly (the CAD kernel); a
+    worker process (:mod:`strainwave.export.workers`) meanwhile runs the meshing analysis,
+    the tables and plots, the 2D sweep, the 3D check on the part meshes and the STL read-back
+    (:mod:`strainwave.export.build_jobs`), and returns their figures.
+
     Raises
     ------
     DesignError
@@ -166,96 +152,76 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
     OSError
         When a file cannot be written.
     """
-    from strainwave.profiles import solve
+    from strainwave.cad.check import CheckSettings, InterferenceReport
 
-    from .analysis_report import analysis_to_dict, analyze_design
+    from . import build_jobs
     from .design import design_to_mapping, design_units
-    from .solution import solution_to_dict
-    from .tables import write_backlash_csv, write_ctp_csv, write_trajectory_csv
+    from .interference_files import check_to_dict
+    from .workers import worker_pool
 
     folder = Path(folder)
     design, layout = prepared.design, prepared.layout
-    gear, solver = design.gear, design.solver
-    checks: list[Check] = []
-
-    with progress.stage("meshing analysis: backlash of every tooth, trajectories") as bar:
-        analysis = analyze_design(design, prepared.fits, progress=bar)
-    with progress.stage("cross-check: the envelope method, both principles"):
-        agreement = {}
-        for principle, kinematic in analysis.results.items():
-            envelope = solve(gear, principle, "envelope", solver)
-            worst, mismatched = _method_agreement(kinematic, envelope)
-            agreement[principle] = {"max_phi1_difference_deg": math.degrees(worst),
-                                    "pieces_of_different_size": mismatched}
-            checks.append(Check(f"{principle}: envelope and kinematic methods, largest "
-                                "conjugate-angle difference", math.degrees(worst), 1e-9, "deg",
-                                detail=f"{mismatched} CTP pieces differ in size"))
-            checks.append(Check(f"{principle}: CTP pieces the two methods find differently",
-                                mismatched, 0, "pieces"))
-
-    with progress.stage("loading the CAD kernel"):
-        from strainwave.cad.interference import CheckSettings, interference_check
-        from strainwave.cad.solids import DriveParts, build_circular_spline, build_flexspline
-
-        from .cad_files import write_step, write_stl
-        from .interference_files import (check_to_dict, write_interference_assembly,
-                                         write_interference_csv)
-    with progress.stage(f"building the flexspline ({design.flexspline.shape}, "
-                        f"{gear.flexspline_teeth} teeth)"):
-        flexspline = build_flexspline(gear, layout.flexspline)
-    with progress.stage(f"building the circular spline ({gear.circular_spline_teeth} teeth)"):
-        circular_spline = build_circular_spline(layout)
-    parts = DriveParts(layout=layout, flexspline=flexspline, circular_spline=circular_spline)
-
+    gear = design.gear
+    settings = CheckSettings.of(design.check, design.export)
     tolerance, angular = design.export.stl_tolerance, design.export.stl_angular_tolerance
-    for part in parts:
-        with progress.stage(f"writing {part.name}.step"):
-            write_step(part.solid, folder / f"{part.name}.step", part.name)
-        with progress.stage(f"meshing and writing {part.name}.stl "
-                            f"({tolerance * 1e3:g} um chordal)"):
-            write_stl(part.solid, folder / f"{part.name}.stl", tolerance, angular)
 
-    with progress.stage(f"interference check, {design.check.principle} deformation, "
-                        f"{design.check.angles} WG angles") as bar:
-        check = interference_check(parts, CheckSettings.of(design.check, design.export),
-                                   progress=bar)
-    with progress.stage("writing interference.csv and assembly.step"):
-        write_interference_csv(check, folder / "interference.csv")
-        write_interference_assembly(parts, check, folder / "assembly.step")
+    def collect(job):
+        figures = job.result()
+        progress.ran_elsewhere(figures.stages)
+        return figures
 
-    with progress.stage("writing the CSV tables"):
-        for principle, result in analysis.results.items():
-            write_ctp_csv(result, folder / f"ctp_{principle}.csv")
-        write_backlash_csv(analysis, folder / "backlash.csv")
-        write_trajectory_csv(analysis, folder / "trajectory.csv")
-    with progress.stage("plotting ced, ctp, trajectory, backlash and clearance"):
-        from .plots import plot_clearance, write_analysis_plots
+    with worker_pool() as pool:
+        # The sweep first: the assembly waits for its worst angle.
+        sweep_job = pool.submit(build_jobs.sweep_job, layout, settings, folder)
+        analysis_job = pool.submit(build_jobs.analysis_job, design, prepared.fits, folder)
+        with progress.stage("loading the CAD kernel"):
+            from strainwave.cad.meshing import mesh_part
+            from strainwave.cad.solids import DriveParts, build_circular_spline, build_flexspline
 
-        write_analysis_plots(analysis, folder)
-        plot_clearance(check, folder / "clearance.png")
-    with progress.stage("checking the STL files, rendering parts.png"):
-        import trimesh
-
-        from .part_picture import render_parts
-
-        stl, meshes = {}, []
+            from .cad_files import write_step, write_stl
+            from .interference_files import write_interference_assembly, write_interference_csv
+        with progress.stage(f"building the flexspline ({design.flexspline.shape}, "
+                            f"{gear.flexspline_teeth} teeth)"):
+            flexspline = build_flexspline(gear, layout.flexspline)
+        with progress.stage(f"building the circular spline ({gear.circular_spline_teeth} "
+                            "teeth)"):
+            circular_spline = build_circular_spline(layout)
+        parts = DriveParts(layout=layout, flexspline=flexspline, circular_spline=circular_spline)
+        meshes, meshing_seconds = {}, 0.0
         for part in parts:
-            path = folder / f"{part.name}.stl"
-            mesh = trimesh.load_mesh(path)
-            meshes.append(mesh)
-            stl[part.name] = {"triangles": _stl_triangles(path),
-                              "watertight": bool(mesh.is_watertight),
-                              "volume_mm3": float(mesh.volume),
-                              "chordal_tolerance_um": tolerance * 1e3,
-                              "angular_tolerance_deg": math.degrees(angular)}
-        # The meshes just read: the picture is of the files as written, read once.
-        render_parts(*meshes, folder / "parts.png", flexspline.face_width,
-                     circular_spline.face_width, design.name)
+            with progress.stage(f"writing {part.name}.step"):
+                write_step(part.solid, folder / f"{part.name}.step", part.name)
+            with progress.stage(f"meshing and writing {part.name}.stl "
+                                f"({tolerance * 1e3:g} um chordal)"):
+                started = time.perf_counter()
+                # One mesh per part: the STL file's triangles are the 3D check's.
+                meshed = mesh_part(part.solid, tolerance, angular)
+                write_stl(meshed, folder / f"{part.name}.stl")
+                meshes[part.name] = meshed.triangles()
+                meshing_seconds += time.perf_counter() - started
+        sweep = collect(sweep_job).sweep
+        volume_job = pool.submit(build_jobs.volume_job, layout, settings, sweep,
+                                 meshes["flexspline"], meshes["circular_spline"],
+                                 meshing_seconds)
+        pictures_job = pool.submit(build_jobs.pictures_job, folder,
+                                   {part.name: part.face_width for part in parts},
+                                   design.name, tolerance, angular)
+        with progress.stage("writing assembly.step (the FS deformed at the worst WG angle)"):
+            write_interference_assembly(parts, settings, sweep, folder / "assembly.step")
+        with progress.stage("checking the solids"):
+            # OCCT computes the volume on every call: once per part. A built part is one
+            # valid solid: build_flexspline and build_circular_spline refuse any other.
+            solids = {part.name: {"volume": float(part.solid.volume), "valid": True}
+                      for part in parts}
+        volumes = collect(volume_job)
+        check = InterferenceReport(layout=layout, settings=settings, sweep=sweep,
+                                   volume_check=volumes.volume_check, mesh=volumes.mesh)
+        with progress.stage("writing interference.csv"):
+            write_interference_csv(check, folder / "interference.csv")
+        analysis = collect(analysis_job)
+        stl = collect(pictures_job).stl
 
-    with progress.stage("checking the solids"):
-        # OCCT computes these on every call: once per part.
-        solids = {part.name: {"volume": float(part.solid.volume),
-                              "valid": bool(part.solid.is_valid)} for part in parts}
+    checks = list(analysis.method_checks)
     for part in parts:
         volume = solids[part.name]["volume"]
         checks.append(Check(f"{part.name}: one valid solid", int(solids[part.name]["valid"]),
@@ -275,20 +241,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
                         depth_um, check.tolerance * 1e3, "um",
                         detail="smallest signed clearance of all tooth pairs; deeper than "
                                "the tolerance is interference"))
-
-    from .report import analysis_checks
-
-    checks = analysis_checks(analysis) + checks
-    solutions = {}
-    for principle, result in analysis.results.items():
-        data = solution_to_dict(result, analysis.flanks[principle])
-        for domain in data["domains"]:
-            for segment in domain["segments"]:
-                segment.pop("ctp_mm")                 # the points are in ctp_<principle>.csv
-        solutions[principle] = data
-    meshing = analysis_to_dict(analysis)
-    meshing.pop("trajectory")                         # per-angle data: trajectory.csv
-    interference = check_to_dict(check)
+    checks = analysis.analysis_checks + checks
     files = sorted(p.name for p in folder.iterdir()) + ["report.json", "report.html",
                                                          "build.log"]
     report = _drop_seconds({
@@ -296,12 +249,12 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
         "design_units": design_units(design_to_mapping(design)),
         "units": {"length": "mm", "angle": "deg", "clearance": "um", "area": "mm^2",
                   "volume": "mm^3"},
-        "solve": solutions,
-        "methods": agreement,
-        "meshing": meshing,
+        "solve": analysis.solutions,
+        "methods": analysis.methods,
+        "meshing": analysis.meshing,
         "parts": {part.name: _part_dict(part, solids[part.name], stl[part.name])
                   for part in parts},
-        "interference": interference,
+        "interference": check_to_dict(check),
         "checks": [c.as_dict() for c in checks],
         "files": [{"name": name, "description": FILE_DESCRIPTIONS.get(name, "")}
                   for name in sorted(set(files), key=_file_order)],

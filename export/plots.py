@@ -144,17 +144,17 @@ def _frame(ax, points: np.ndarray, margin: float) -> None:
     ax.set_ylim(low[1] - pad, high[1] + pad)
 
 
-def plot_clearance(check, path: Path) -> Path:
+def plot_clearance(sweep, settings, path: Path) -> Path:
     """The interference sweep over one WG turn: the smallest clearance between the deformed FS
     and the CS at every sampled angle (um, < 0 overlap depth) against the tolerance, and the
-    overlap area (mm^2). ``check`` is a :class:`strainwave.cad.interference.InterferenceReport`.
+    overlap area (mm^2). ``sweep`` is a :class:`strainwave.cad.clearance.InterferenceSweep`
+    made with ``settings`` (:class:`strainwave.cad.check.CheckSettings`).
     """
     plt = _pyplot()
-    sweep = check.sweep
     angles = np.degrees(np.asarray(sweep.angles, dtype=float))
     clearance = np.asarray(sweep.min_clearance, dtype=float) * 1e3
     area = np.asarray(sweep.overlap_area, dtype=float)
-    tolerance_um = check.tolerance * 1e3
+    tolerance_um = settings.tolerance * 1e3
     fig, (ax, ax_area) = plt.subplots(2, 1, figsize=(11, 6.5), layout="constrained",
                                       sharex=True, height_ratios=(2, 1))
     ax.plot(angles, clearance, ".-", ms=2.5, lw=0.8, color="tab:blue",
@@ -165,9 +165,9 @@ def plot_clearance(check, path: Path) -> Path:
     worst = sweep.worst_index
     ax.plot(angles[worst], clearance[worst], "o", mfc="none", mec="tab:red", ms=9,
             label=f"worst: {clearance[worst]:.3f} um at WG {angles[worst]:.2f} deg")
-    verdict = "INTERFERENCE" if check.interference else "no interference"
+    verdict = "INTERFERENCE" if sweep.interferes(settings.tolerance) else "no interference"
     ax.set_ylabel("smallest clearance FS to CS (um)")
-    ax.set_title(f"Interference sweep, {check.principle} deformation, {len(angles)} WG angles: "
+    ax.set_title(f"Interference sweep, {settings.principle} deformation, {len(angles)} WG angles: "
                  f"{verdict}")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")

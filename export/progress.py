@@ -2,7 +2,9 @@
 run, a bar for stages that report steps, and the stage's own time when it ends.
 
 On a terminal the bar redraws in place; into a file or a pipe (CI logs, tests) it prints at
-most ten updates per stage so the log stays readable.
+most ten updates per stage so the log stays readable. Stages run by a worker process beside
+the main one (:mod:`strainwave.export.workers`) are timed there (:class:`StageTimes`) and
+shown, one line each, when the main process collects their job.
 """
 
 from __future__ import annotations
@@ -12,7 +14,10 @@ import time
 from contextlib import contextmanager
 from typing import Callable, Iterator, TextIO
 
-__all__ = ["Progress"]
+__all__ = ["Progress", "StageTimes", "PARALLEL"]
+
+#: How the stages a worker process ran are marked (on stderr and in build.log).
+PARALLEL = "in parallel: "
 
 _BAR = 28
 
@@ -60,3 +65,25 @@ class Progress:
             print(f"\r{self._head()} {bar}", end="", file=self.stream, flush=True)
         else:
             print(f"\n{self._head()} {bar}", end="", file=self.stream, flush=True)
+
+    def ran_elsewhere(self, stages: list[tuple[str, float]]) -> None:
+        """Show and record stages another process ran (text, seconds), marked PARALLEL."""
+        for text, seconds in stages:
+            print(f"{self.prefix} [{self.elapsed:5.1f} s] {PARALLEL}{text} ... {seconds:.1f} s",
+                  file=self.stream, flush=True)
+            self.stages.append((PARALLEL + text, seconds))
+
+
+class StageTimes:
+    """The stages a worker job runs and their times (s), for :meth:`Progress.ran_elsewhere`."""
+
+    def __init__(self) -> None:
+        self.stages: list[tuple[str, float]] = []
+
+    @contextmanager
+    def stage(self, text: str) -> Iterator[None]:
+        begun = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.stages.append((text, time.perf_counter() - begun))

@@ -23,7 +23,8 @@ from strainwave.profiles import SolverParams, deformation_model
 def checked():
     """The reference gear with CS teeth 5 um too thick: its parts and a short check."""
     from strainwave.cad.flank import active_cs_flank
-    from strainwave.cad.interference import CheckSettings, interference_check
+    from strainwave.cad.check import CheckSettings
+    from strainwave.cad.interference import interference_check
     from strainwave.cad.layout import drive_layout
     from strainwave.cad.params import ExportParams
     from strainwave.cad.solids import build_parts
@@ -42,7 +43,8 @@ def assembly(checked, tmp_path_factory):
 
     parts, report = checked
     path = tmp_path_factory.mktemp("assembly") / "assembly.step"
-    written = write_interference_assembly(parts, report, path, angle=math.radians(7.5))
+    written = write_interference_assembly(parts, report.settings, report.sweep, path,
+                                          angle=math.radians(7.5))
     return written, report
 
 

@@ -58,9 +58,9 @@ def test_build_writes_every_output_and_passes_every_check(built):
     # The summary names every check with its verdict, and the time.
     assert "no interference" in done.stdout and f"{len(report['checks'])} of" in done.stdout
     assert done.stdout.count("  pass  ") == len(report["checks"])
-    # Progress: stage lines with the elapsed time and bars on the analysis and the sweep.
-    assert "[############################] 720/720" in done.stderr
-    assert "[############################] 6/6" in done.stderr
+    # Progress: stage lines with the elapsed time, and those the worker process ran beside.
+    assert "in parallel: interference check: 2D sweep, exact deformation, 720/720" in done.stderr
+    assert "in parallel: meshing analysis: backlash of every tooth" in done.stderr
     assert _leftovers(out.parent) == []
 
 

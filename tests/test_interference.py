@@ -141,7 +141,8 @@ def parts():
 
 
 def _report(parts):
-    from strainwave.cad.interference import CheckSettings, interference_check
+    from strainwave.cad.check import CheckSettings
+    from strainwave.cad.interference import interference_check
     from strainwave.cad.params import ExportParams
 
     export = ExportParams()
@@ -212,8 +213,9 @@ def test_the_cs_mesh_is_the_stl_triangulation(parts, tmp_path):
 
     export = ExportParams()
     solid = parts["nominal"].circular_spline.solid
-    path = write_stl(solid, tmp_path / "cs.stl", export.stl_tolerance,
-                     export.stl_angular_tolerance)
+    path = write_stl(mesh_part(solid, export.stl_tolerance, export.stl_angular_tolerance),
+                     tmp_path / "cs.stl")
+    # Meshed again (the old mesh dropped): the mesher gives the same triangles every time.
     mesh = mesh_part(solid, export.stl_tolerance, export.stl_angular_tolerance).triangles()
     record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
     stl = np.frombuffer(path.read_bytes()[84:], dtype=record)["v"]

@@ -86,8 +86,9 @@ def run(args: argparse.Namespace) -> int:
     if args.principle is not None:
         check = dataclasses.replace(check, principle=args.principle)
     try:
+        from strainwave.cad.check import CheckSettings
         from strainwave.cad.flank import active_cs_flank
-        from strainwave.cad.interference import CheckSettings, interference_check
+        from strainwave.cad.interference import interference_check
         from strainwave.cad.layout import drive_layout
         from strainwave.cad.solids import build_parts
 
@@ -144,8 +145,8 @@ def _write_outputs(name: str, report, parts, out: Path, theta: float | None):
     try:
         with staged_folder(out) as staging:
             write_interference_csv(report, staging / OUT_FILES[0])
-            assembly = write_interference_assembly(parts, report, staging / OUT_FILES[1],
-                                                   angle=theta)
+            assembly = write_interference_assembly(parts, report.settings, report.sweep,
+                                                   staging / OUT_FILES[1], angle=theta)
     except OSError as err:
         raise InputError(f"cannot write {str(err.filename or out)!r}: "
                          f"{err.strerror or err}") from None

@@ -22,6 +22,7 @@ import json, math, resource, sys, time
 from pathlib import Path
 t0 = time.perf_counter()
 from strainwave.cad.layout import drive_layout
+from strainwave.cad.meshing import mesh_part
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.cad.solids import build_parts
 from strainwave.export.cad_files import write_step, write_stl
@@ -42,7 +43,7 @@ for part in parts:
 stages["write both STEP"] = time.perf_counter() - t
 t = time.perf_counter()
 for part in parts:
-    write_stl(part.solid, out / f"{part.name}.stl", 1e-3, math.radians(5))
+    write_stl(mesh_part(part.solid, 1e-3, math.radians(5)), out / f"{part.name}.stl")
 stages["write both STL"] = time.perf_counter() - t
 stages["total after import"] = time.perf_counter() - start
 stages["total with import"] = time.perf_counter() - t0
