@@ -85,14 +85,18 @@ def _tooth_distances(cs: CSLocalGeometry, local: np.ndarray, reach: float,
     coarse = np.full(low.shape, np.inf)
     coarse[~low] = cs.distance(coarse_points[~low], reach)
     half = coarse_index < n // 2
-    result = np.empty((teeth, 2))
+    result = np.full((teeth, 2), np.inf)
     for column, side in enumerate((half, ~half)):
         masked = np.where(side[None, :], coarse, np.inf)
-        centre = coarse_index[np.argmin(masked, axis=1)]
+        # The fine pass refines around the best coarse sample; a side with no coarse sample
+        # within reach has none to refine around (its fine window used to fall on samples
+        # 0-8 of the right flank, whichever side) and stays at inf, i.e. reach.
+        near = np.isfinite(masked.min(axis=1))
+        centre = coarse_index[np.argmin(masked[near], axis=1)]
         window = np.clip(centre[:, None] + np.arange(-stride, stride + 1)[None, :], 0, n - 1)
-        fine = cs.distance(np.take_along_axis(local, window[..., None], axis=1),
-                           reach).reshape(teeth, -1)
-        result[:, column] = np.minimum(fine.min(axis=1), masked.min(axis=1))
+        fine = cs.distance(np.take_along_axis(local[near], window[..., None], axis=1),
+                           reach).reshape(len(centre), -1)
+        result[near, column] = np.minimum(fine.min(axis=1), masked[near].min(axis=1))
     return result
 
 
