@@ -46,8 +46,8 @@ def polar_angle(points: np.ndarray) -> np.ndarray:
 
     Examples
     --------
-    >>> polar_angle(np.array([[0.0, 1.0], [-1.0, 0.0], [1.0, 0.0]])) / math.pi
-    array([ 0. ,  0.5, -0.5])
+    >>> polar_angle(np.array([[-1.0, 1.0], [-1.0, 0.0], [1.0, 1.0]])) / math.pi
+    array([ 0.25,  0.5 , -0.25])
     """
     return np.arctan2(-points[..., 0], points[..., 1])
 
