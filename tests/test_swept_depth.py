@@ -17,8 +17,9 @@ import pytest
 from scipy.spatial import cKDTree
 
 from strainwave.profiles import DesignError
-from strainwave.profiles.analysis import rotate
-from strainwave.profiles.swept import CSToothSpan, classify_piece, classify_pieces, fit_active_flank
+from strainwave.profiles.flank import fit_active_flank
+from strainwave.profiles.planar import rotate
+from strainwave.profiles.swept import CSToothSpan, classify_piece, classify_pieces
 
 #: Agreement asked of the depth against the brute force (mm): 2 nm.
 AGREEMENT_MM = 2e-6
