@@ -128,9 +128,6 @@ def prepare_build(design) -> PreparedBuild:
     from strainwave.cad.layout import drive_layout
     from strainwave.profiles.flank import fit_principles
 
-    from .analysis_report import cs_tooth_span
-
-    cs_tooth_span(design)                  # refused before any solve, as the analysis does
     fits = fit_principles(design.gear, design.solver)
     layout = drive_layout(design.gear, fits[BUILT_PRINCIPLE], design.flexspline,
                           design.circular_spline)
