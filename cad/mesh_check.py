@@ -2,11 +2,11 @@
 
 The CS mesh is the triangulation of the built circular-spline solid that the STL file holds
 (:func:`strainwave.cad.meshing.mesh_part`, the design's absolute chordal and angular
-tolerances), read in float64 (:meth:`strainwave.cad.meshing.MeshedSolid.triangles`). A binary STL stores float32:
-at r = 33 mm (the CS outside) one float32 step is 3.8e-6 mm, a rounding of at most 1.9 nm,
-250 times below the 0.5 um interference tolerance, so the file would give the same answer to
-nanometres; float64 is kept because the FS vertices are moved by the deformation and the
-faces' shared edge nodes are merged by exact equality.
+tolerances), read in float64 (:meth:`strainwave.cad.meshing.MeshedSolid.triangles`). A
+binary STL stores float32: at r = 33 mm (the CS outside) one float32 step is 3.8e-6 mm, a
+rounding of at most 1.9 nm, 250 times below the 0.5 um interference tolerance, so the file
+would give the same answer to nanometres; float64 is kept because the FS vertices are moved
+by the deformation and the faces' shared edge nodes are merged by exact equality.
 
 The FS mesh is the triangulation of the built flexspline part (same call), trimmed to the
 axial band the CS overlaps: in the assembly both parts start at z = 0 (the FS open end, see
@@ -16,8 +16,8 @@ circle; even at the major axis that stays below the CS tip circle
 (:func:`~strainwave.cad.outline.circular_spline_outline` refuses a CS tip that does not clear
 it), so leaving it out loses nothing. Every band vertex is moved by the rigid placement of
 the FS tooth whose sector (+-pi/z1 about the tooth axis) holds it
-(:func:`strainwave.cad.placement.tooth_frames`, as for the 2D check and the assembly); z is unchanged (the
-paper's plane model: a straight ring, no coning). The topology is unchanged, so the moved
+(:func:`strainwave.cad.placement.tooth_frames`, as for the 2D check and the assembly); z is
+unchanged (the paper's plane model: a straight ring, no coning). The topology is unchanged, so the moved
 mesh is still a closed manifold: per WG angle only the FS vertices move and one boolean runs
 against the CS manifold built once.
 

@@ -343,7 +343,8 @@ def circular_spline_outline(gear: GearParams, flank: CSFlank,
     left = tuple(seg.transformed(identity, mirror=True) for seg in flank_segments)
     root = Arc(np.zeros(2), root_r, root_point, root_point * _MIRROR, ccw=True)
     pitch = _TWO_PI / z2
-    tip = Arc(np.zeros(2), tip_r, tip_point * _MIRROR, rotation_matrix(pitch) @ tip_point, ccw=True)
+    tip = Arc(np.zeros(2), tip_r, tip_point * _MIRROR, rotation_matrix(pitch) @ tip_point,
+              ccw=True)
     space = (*right, root, *left, tip)
     segments: list[Segment] = []
     for k in range(z2):
