@@ -8,6 +8,7 @@ import numpy as np
 from build123d import Face, Solid, Vector, Wire, extrude
 
 from strainwave.profiles import DesignError
+from strainwave.profiles.planar import signed_area
 
 __all__ = ["overlap_solids"]
 
@@ -25,18 +26,11 @@ def _clean_polygon(points: np.ndarray, spacing: float = 1e-6) -> np.ndarray:
     return points[keep]
 
 
-def _area(poly: np.ndarray) -> float:
-    if len(poly) < 3:
-        return 0.0
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
-
-
 def overlap_solids(regions, face_width: float, simplify: float = 5e-5) -> list[Solid]:
     """Extrude overlap regions into solids from z = 0 to ``face_width`` (mm) for the assembly.
 
     ``regions``: one sequence of closed contours (n, 2) per region, the outside first, any
-    others holes (as :class:`~strainwave.cad.interference.OverlapRegion` holds them). Each is
+    others holes (as :class:`~strainwave.cad.clearance.OverlapRegion` holds them). Each is
     first simplified to within ``simplify`` mm (default 0.05 um, a tenth of the default
     interference tolerance): the 5 um samples of a flank sliver would otherwise give some
     80 side faces per region and tens of MB of STEP for a visual check; the area moves by
@@ -70,7 +64,7 @@ def _extruded(section: manifold3d.CrossSection, face_width: float) -> list[Solid
     for piece in section.decompose():
         # Outside first: the contour of the largest area.
         loops = sorted((_clean_polygon(c) for c in piece.to_polygons()),
-                       key=lambda c: -abs(_area(c)))
+                       key=lambda c: -abs(signed_area(c)))
         loops = [loop for loop in loops if len(loop) >= 3]
         if not loops:
             continue

@@ -2,7 +2,7 @@
 
 Every tooth is the built tooth (the 8 exact segments of
 :func:`strainwave.cad.outline.flexspline_outline`) moved rigidly by the placement the solver
-and the interference check use (:func:`strainwave.cad.interference.place_fs_teeth_points`).
+and the interference check use (:func:`strainwave.cad.placement.tooth_frames`).
 Two neighbouring rigid placements no longer meet exactly: the root arc of tooth j ends up to
 0.7 um (reference gear) short of the concave flank arc of tooth j + 1, or runs across it.
 A gap is closed by a line, as the rigid teeth leave it; where the arcs cross, a joining line
@@ -29,9 +29,9 @@ import numpy as np
 from build123d import Edge, Solid, Vector, Wire
 
 from strainwave.profiles import DeformationModel, DesignError
-from strainwave.profiles.analysis import rotate
+from strainwave.profiles.planar import rotate
 
-from .interference import place_fs_teeth_points
+from .placement import ring_points, tooth_frames
 from .outline import Arc, Line, Segment, flexspline_outline
 from .solids import planar_face, segments_wire
 
@@ -100,13 +100,11 @@ def placed_teeth(model: DeformationModel, theta: float) -> list[list[Segment]]:
     gear = model.gear
     tooth = flexspline_outline(gear).segments[:8]
     lift = np.array([0.0, gear.neutral_radius])
-    angles = 2 * math.pi * np.arange(gear.flexspline_teeth) / gear.flexspline_teeth
-    # Where each tooth frame goes: its origin and the tip of its +x axis, placed.
-    origin = place_fs_teeth_points(model, theta, angles, np.zeros(2))
-    axis = place_fs_teeth_points(model, theta, angles, np.array([1.0, 0.0]))
+    # Where each tooth frame goes: its origin and the direction of its +x axis.
+    origin, axis = tooth_frames(model, theta, np.arange(gear.flexspline_teeth)).axes()
     teeth = []
-    for j in range(len(angles)):
-        turn = math.atan2(*(axis[j] - origin[j])[::-1])
+    for j in range(gear.flexspline_teeth):
+        turn = math.atan2(axis[j, 1], axis[j, 0])
         # Tooth 0 of the ring stands on its neutral point (0, r_m): into its frame first.
         shift = origin[j] - rotate(lift, turn)
         teeth.append([_moved(segment, turn, shift) for segment in tooth])
@@ -161,8 +159,8 @@ def deformed_flexspline_solid(model: DeformationModel, theta: float, bore_radius
     gear = model.gear
     outer = segments_wire(deformed_flexspline_segments(model, theta))
     n = 4 * gear.flexspline_teeth
-    bore = place_fs_teeth_points(model, theta, 2 * math.pi * np.arange(n) / n,
-                                 np.array([0.0, bore_radius - gear.neutral_radius]))
+    bore = ring_points(model, theta, 2 * math.pi * np.arange(n) / n,
+                       np.array([0.0, bore_radius - gear.neutral_radius]))
     inner = Wire([Edge.make_spline([Vector(x, y, 0.0) for x, y in bore], periodic=True)])
     return Solid.extrude(planar_face(outer, [inner]), Vector(0.0, 0.0, face_width))
 
@@ -188,7 +186,7 @@ def repeats_by_turning(model: DeformationModel, base: float, angles: np.ndarray,
     probe = np.array([[0.0, 0.0], [0.3, 0.2]])
 
     def placed(theta: float) -> np.ndarray:
-        return np.vstack([place_fs_teeth_points(model, theta, teeth, p) for p in probe])
+        return np.vstack([ring_points(model, theta, teeth, p) for p in probe])
 
     reference = placed(float(base))
     result = []

@@ -30,9 +30,9 @@ CSV_COLUMNS = ("wg_angle_deg", "overlap_area_mm2", "overlap_volume_mm3", "min_cl
 
 
 def write_interference_csv(report, path: str | Path) -> Path:
-    """Write the sweep of ``report`` (an :class:`~strainwave.cad.interference.
-    InterferenceReport`) as CSV: a header row (:data:`CSV_COLUMNS`), then one row per WG
-    angle; returns ``path``."""
+    """Write the sweep of ``report`` (an :class:`~strainwave.cad.check.InterferenceReport`)
+    as CSV: a header row (:data:`CSV_COLUMNS`), then one row per WG angle; returns
+    ``path``."""
     from .tables import write_csv
 
     sweep = report.sweep
@@ -55,15 +55,13 @@ class AssemblyFile:
     solids: object = field(default=None, repr=False, compare=False)
 
 
-def write_interference_assembly(design, report, path: str | Path, angle: float | None = None,
-                                parts=None, document: str | Path | None = None) -> AssemblyFile:
-    """Write ``assembly.step`` for ``design`` (a :class:`~strainwave.export.design.Design`)
-    and its check ``report`` at WG ``angle`` (rad; default the report's worst angle), and
-    ``assembly.FCStd`` at ``document`` when given (:mod:`strainwave.export.assembly_document`).
-
-    ``parts``: the (flexspline, circular spline) :class:`~strainwave.cad.solids.PartSolid`
-    the check ran on; without them the circular spline is built again (about 1 s). The FS is
-    deformed by the model the check used.
+def write_interference_assembly(parts, settings, sweep, path: str | Path,
+                                angle: float | None = None, document: str | Path | None = None,
+                                name: str = "assembly") -> AssemblyFile:
+    """Write ``assembly.step`` of the built ``parts`` (a :class:`~strainwave.cad.solids.
+    DriveParts`) checked with ``settings`` at WG ``angle`` (rad; default the worst angle of
+    the 2D ``sweep``), and ``assembly.FCStd`` at ``document`` when given, for the design
+    ``name`` (:mod:`strainwave.export.assembly_document`).
 
     Raises
     ------
@@ -75,34 +73,30 @@ def write_interference_assembly(design, report, path: str | Path, angle: float |
     from .assembly_document import step_products, write_assembly_document
     from .cad_files import write_assembly_step
 
-    solids = assembly_solids_of(design, report, angle, parts)
+    solids = assembly_solids_of(parts, settings, sweep, angle)
     write_assembly_step(step_products(solids), path, "assembly")
     if document is not None:
-        write_assembly_document(solids, document, design.name)
+        write_assembly_document(solids, document, name)
     return AssemblyFile(path=Path(path), angle=solids.angle, overlaps=len(solids.overlaps),
                         solids=solids)
 
 
-def assembly_solids_of(design, report, angle: float | None = None, parts=None):
-    """The :class:`~strainwave.export.assembly_document.AssemblySolids` of ``design`` and its
-    check ``report`` at WG ``angle`` (rad; default the worst angle); ``parts`` as for
-    :func:`write_interference_assembly`."""
+def assembly_solids_of(parts, settings, sweep, angle: float | None = None):
+    """The :class:`~strainwave.export.assembly_document.AssemblySolids` of the built
+    ``parts`` checked with ``settings`` at WG ``angle`` (rad; default the worst angle of the
+    2D ``sweep``): the FS deformed by the settings' model, the overlap regions there."""
+    from strainwave.cad.check import overlap_regions
+    from strainwave.profiles import deformation_model
+
     from .assembly_document import assembly_solids
 
-    theta = report.worst["angle"] if angle is None else float(angle)
-    gear = design.gear
-    fs_dims = design.flexspline.resolve(gear)
-    if parts is not None:
-        circular_spline = parts[1].solid
-    else:
-        from strainwave.cad.outline import built_cs_flank
-        from strainwave.cad.solids import build_circular_spline
-
-        flank = built_cs_flank(gear, design.solver, design.circular_spline.flank_offset)
-        cs_dims = design.circular_spline.resolve(gear, fs_dims)
-        circular_spline = build_circular_spline(gear, flank, cs_dims).solid
-    return assembly_solids(report.model, report.overlap_regions(theta), circular_spline, theta,
-                           fs_dims.bore_radius, fs_dims.face_width, report.face_width)
+    layout = parts.layout
+    theta = float(sweep.angles[sweep.worst_index]) if angle is None else float(angle)
+    fs_dims = layout.flexspline
+    return assembly_solids(deformation_model(layout.gear, settings.principle),
+                           overlap_regions(layout, settings, theta),
+                           parts.circular_spline.solid, theta, fs_dims.bore_radius,
+                           fs_dims.face_width, layout.band_width)
 
 
 def check_to_dict(report) -> dict:

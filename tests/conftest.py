@@ -63,29 +63,30 @@ def reference_build(tmp_path_factory):
 @pytest.fixture(scope="session")
 def interfering_assembly(tmp_path_factory):
     """The reference gear with CS teeth 5 um too thick (circular_spline.flank_offset =
-    -0.005): its design, parts, a 4-angle check, and assembly.step and assembly.FCStd written
-    at WG 7.5 deg (96 overlap solids): (design, parts, report, AssemblyFile, FCStd path)."""
+    -0.005): its parts, a 4-angle check, and assembly.step and assembly.FCStd written at
+    WG 7.5 deg (96 overlap solids): (parts, report, AssemblyFile, FCStd path)."""
     import math
 
+    from strainwave.cad.check import CheckSettings
+    from strainwave.cad.flank import active_cs_flank
     from strainwave.cad.interference import interference_check
-    from strainwave.cad.params import CheckParams, CircularSplineParams
+    from strainwave.cad.layout import drive_layout
+    from strainwave.cad.params import (CheckParams, CircularSplineParams, ExportParams,
+                                       FlexsplineParams)
     from strainwave.cad.solids import build_parts
-    from strainwave.export.design import Design
     from strainwave.export.interference_files import write_interference_assembly
     from strainwave.profiles import SolverParams
 
-    design = Design("thick", REFERENCE_GEAR, SolverParams(),
-                    circular_spline=CircularSplineParams(flank_offset=-0.005),
-                    check=CheckParams(angles=4))
-    parts = build_parts(REFERENCE_GEAR, design.solver, design.flexspline, design.circular_spline)
-    report = interference_check(REFERENCE_GEAR, design.solver, design.flexspline,
-                                design.circular_spline, design.check, volume_angles=1,
-                                parts=parts)
+    layout = drive_layout(REFERENCE_GEAR, active_cs_flank(REFERENCE_GEAR, SolverParams()),
+                          FlexsplineParams(), CircularSplineParams(flank_offset=-0.005))
+    parts = build_parts(layout)
+    report = interference_check(parts, CheckSettings.of(CheckParams(angles=4, volume_angles=1),
+                                                        ExportParams()))
     folder = tmp_path_factory.mktemp("interfering-assembly")
-    written = write_interference_assembly(design, report, folder / "assembly.step",
-                                          angle=math.radians(7.5), parts=parts,
-                                          document=folder / "assembly.FCStd")
-    return design, parts, report, written, folder / "assembly.FCStd"
+    written = write_interference_assembly(parts, report.settings, report.sweep,
+                                          folder / "assembly.step", angle=math.radians(7.5),
+                                          document=folder / "assembly.FCStd", name="thick")
+    return parts, report, written, folder / "assembly.FCStd"
 
 
 @pytest.fixture(scope="session")
@@ -106,7 +107,7 @@ def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
         pytest.skip("freecad or xvfb-run not found (apt-get install freecad xvfb)")
     out = reference_build[0]
     folder = tmp_path_factory.mktemp("freecad-gui")
-    thick = interfering_assembly[4]
+    thick = interfering_assembly[3]
     shot = {"width": 1200, "height": 900}
     tasks = {
         "document": {"kind": "document", "path": str(out / "assembly.FCStd"),

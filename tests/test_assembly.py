@@ -18,14 +18,14 @@ from strainwave.profiles import deformation_model
 def checked(interfering_assembly):
     """The reference gear with CS teeth 5 um too thick: its parts and a short check
     (tests/conftest.py)."""
-    design, parts, report, _, _ = interfering_assembly
-    return design, parts, report
+    parts, report, _, _ = interfering_assembly
+    return parts, report
 
 
 @pytest.fixture(scope="module")
 def assembly(interfering_assembly):
     """assembly.step of that check at WG 7.5 deg."""
-    return interfering_assembly[3], interfering_assembly[2]
+    return interfering_assembly[2], interfering_assembly[1]
 
 
 def test_deformed_flexspline_is_one_valid_solid():
@@ -68,7 +68,7 @@ def test_overlap_solids_are_the_2d_overlaps_over_the_width(checked):
     outlines simplified to 0.05 um move it by about 0.2 %)."""
     from strainwave.cad.assembly import overlap_solids
 
-    _, _, report = checked
+    _, report = checked
     regions = report.overlap_regions(math.radians(7.5))
     solids = overlap_solids([r.contours for r in regions], report.face_width)
     assert len(solids) == len(regions)
@@ -83,11 +83,11 @@ def test_overlap_regions_under_the_smallest_face_area_are_left_out(checked):
     import numpy as np
 
     from strainwave.cad.assembly import overlap_solids
-    from strainwave.cad.interference import OverlapRegion
+    from strainwave.cad.clearance import OverlapRegion
     from strainwave.cad.topology import solid_topology, topology_problems
     from strainwave.export.assembly_document import assembly_solids
 
-    design, parts, report = checked
+    parts, report = checked
     theta = math.radians(7.5)
     side = 0.7e-3
     square = np.array([[0.0, 25.8], [side, 25.8], [side, 25.8 + side], [0.0, 25.8 + side]])
@@ -95,8 +95,8 @@ def test_overlap_regions_under_the_smallest_face_area_are_left_out(checked):
     (alone,) = overlap_solids([tiny.contours], report.face_width)
     assert any("below 1e-06 mm^2" in p for p in topology_problems(solid_topology(alone), None))
     big = report.overlap_regions(theta)[0]
-    fs_dims = design.flexspline.resolve(GEAR)
-    solids = assembly_solids(report.model, [big, tiny], parts[1].solid, theta,
+    fs_dims = parts.layout.flexspline
+    solids = assembly_solids(report.model, [big, tiny], parts.circular_spline.solid, theta,
                              fs_dims.bore_radius, fs_dims.face_width, report.face_width)
     assert len(solids.overlaps) == 1
     assert solids.overlaps[0].volume == pytest.approx(big.area * report.face_width, rel=5e-3)

@@ -17,21 +17,21 @@ from OCP.TopoDS import TopoDS
 from strainwave.cad.deformed_flexspline import (deformed_flexspline_segments,
                                                 deformed_flexspline_solid, placed_teeth,
                                                 repeats_by_turning)
-from strainwave.cad.interference import place_fs_teeth_points
+from strainwave.cad.placement import ring_points
 from strainwave.cad.outline import Line, loop_area
 from strainwave.cad.params import FlexsplineParams
 from strainwave.cad.solids import planar_face, segments_wire
 from strainwave.cad.topology import MIN_FACE_AREA, solid_topology, topology_problems
 from strainwave.profiles import REFERENCE_GEAR as GEAR
-from strainwave.profiles.analysis import rotate
+from strainwave.profiles.planar import rotate
 
 DIMS = FlexsplineParams().resolve(GEAR)
 
 
 def _bore_wire(model, theta: float) -> Wire:
     n = 4 * GEAR.flexspline_teeth
-    bore = place_fs_teeth_points(model, theta, 2 * math.pi * np.arange(n) / n,
-                                 np.array([0.0, DIMS.bore_radius - GEAR.neutral_radius]))
+    bore = ring_points(model, theta, 2 * math.pi * np.arange(n) / n,
+                       np.array([0.0, DIMS.bore_radius - GEAR.neutral_radius]))
     return Wire([Edge.make_spline([Vector(x, y, 0.0) for x, y in bore], periodic=True)])
 
 

@@ -92,7 +92,7 @@ def test_document_screenshot_shows_both_parts_and_no_red(freecad_session):
 
 
 def test_interfering_document_shows_red_overlap_solids(freecad_session, interfering_assembly):
-    written = interfering_assembly[3]
+    written = interfering_assembly[2]
     objects = _objects(freecad_session["interfering"])
     overlaps = [o for label, o in objects.items() if label.startswith("overlap_")]
     assert len(overlaps) == written.overlaps > 10

@@ -21,20 +21,21 @@ _CHILD = r"""
 import json, math, resource, sys, time
 from pathlib import Path
 t0 = time.perf_counter()
+from strainwave.cad.layout import drive_layout
+from strainwave.cad.meshing import mesh_part
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
-from strainwave.cad.solids import build_circular_spline, build_flexspline
+from strainwave.cad.solids import build_parts
 from strainwave.export.cad_files import write_step, write_stl
 from strainwave.profiles import REFERENCE_GEAR, solve
-from strainwave.profiles.fitting import synthesize_cs_flank
+from strainwave.profiles.flank import fit_all_points
 stages = {"import": time.perf_counter() - t0}
 out = Path(sys.argv[1])
 start = time.perf_counter()
-flank = synthesize_cs_flank(solve(REFERENCE_GEAR))
-fs = FlexsplineParams().resolve(REFERENCE_GEAR)
-cs = CircularSplineParams().resolve(REFERENCE_GEAR, fs)
+layout = drive_layout(REFERENCE_GEAR, fit_all_points(solve(REFERENCE_GEAR)), FlexsplineParams(),
+                      CircularSplineParams())
 stages["solve + fit"] = time.perf_counter() - start
 t = time.perf_counter()
-parts = [build_flexspline(REFERENCE_GEAR, fs), build_circular_spline(REFERENCE_GEAR, flank, cs)]
+parts = list(build_parts(layout))
 stages["build both"] = time.perf_counter() - t
 t = time.perf_counter()
 for part in parts:
@@ -42,7 +43,7 @@ for part in parts:
 stages["write both STEP"] = time.perf_counter() - t
 t = time.perf_counter()
 for part in parts:
-    write_stl(part.solid, out / f"{part.name}.stl", 1e-3, math.radians(5))
+    write_stl(mesh_part(part.solid, 1e-3, math.radians(5)), out / f"{part.name}.stl")
 stages["write both STL"] = time.perf_counter() - t
 stages["total after import"] = time.perf_counter() - start
 stages["total with import"] = time.perf_counter() - t0

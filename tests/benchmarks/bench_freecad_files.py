@@ -20,14 +20,16 @@ def main() -> None:
     parser.add_argument("--interfering", action="store_true",
                         help="circular_spline.flank_offset = -0.005 mm (96 overlap solids)")
     args = parser.parse_args()
+    from strainwave.cad.check import CheckSettings
     from strainwave.cad.deformed_flexspline import deformed_flexspline_solid
+    from strainwave.cad.flank import active_cs_flank
     from strainwave.cad.interference import interference_check
-    from strainwave.cad.outline import active_cs_flank
-    from strainwave.cad.params import CheckParams, CircularSplineParams
+    from strainwave.cad.layout import drive_layout
+    from strainwave.cad.params import (CheckParams, CircularSplineParams, ExportParams,
+                                       FlexsplineParams)
     from strainwave.cad.solids import build_parts
     from strainwave.export.assembly_document import step_products, write_assembly_document
     from strainwave.export.cad_files import write_assembly_step, write_brep
-    from strainwave.export.design import Design
     from strainwave.export.flank_points import write_flank_points_csv
     from strainwave.export.interference_files import assembly_solids_of
     from strainwave.export.section_dxf import write_part_sections
@@ -35,16 +37,12 @@ def main() -> None:
     from strainwave.profiles import REFERENCE_GEAR, SolverParams
 
     offset = -0.005 if args.interfering else 0.0
-    design = Design("bench", REFERENCE_GEAR, SolverParams(),
-                    circular_spline=CircularSplineParams(flank_offset=offset),
-                    check=CheckParams(angles=4))
-    parts = build_parts(REFERENCE_GEAR, design.solver, design.flexspline, design.circular_spline)
-    report = interference_check(REFERENCE_GEAR, design.solver, design.flexspline,
-                                design.circular_spline, design.check, volume_angles=1,
-                                parts=parts)
-    fs_dims = design.flexspline.resolve(REFERENCE_GEAR)
-    cs_dims = design.circular_spline.resolve(REFERENCE_GEAR, fs_dims)
-    fit = active_cs_flank(REFERENCE_GEAR).flank
+    layout = drive_layout(REFERENCE_GEAR, active_cs_flank(REFERENCE_GEAR, SolverParams()),
+                          FlexsplineParams(), CircularSplineParams(flank_offset=offset))
+    parts = build_parts(layout)
+    report = interference_check(parts, CheckSettings.of(CheckParams(angles=4, volume_angles=1),
+                                                        ExportParams()))
+    fs_dims, cs_dims = layout.flexspline, layout.circular_spline
     times = {}
 
     def timed(name, call):
@@ -59,7 +57,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as scratch:
         out = Path(scratch)
         solids = timed("assembly solids (FS, overlaps, step check)",
-                       lambda: assembly_solids_of(design, report, angle, parts))
+                       lambda: assembly_solids_of(parts, report.settings, report.sweep, angle))
         timed("assembly.step", lambda: write_assembly_step(step_products(solids),
                                                            out / "assembly.step", "assembly"))
         timed("assembly.FCStd", lambda: write_assembly_document(solids, out / "assembly.FCStd",
@@ -67,8 +65,8 @@ def main() -> None:
         timed("BREP files", lambda: [write_brep(p.solid, out / f"{p.name}.brep") for p in parts])
         timed("DXF files", lambda: write_part_sections(out, *parts, fs_dims, cs_dims))
         timed("cs_flank_points.csv", lambda: write_flank_points_csv(
-            out / "cs_flank_points.csv", parts[1].outline.flank, fit,
-            parts[0].outline.segments[:3], offset))
+            out / "cs_flank_points.csv", layout.flank.segments, layout.flank.fit.flank,
+            parts.flexspline.outline.segments[:3], offset))
         checks = timed("topology checks", lambda: build_topology_checks(
             parts, solids, cs_dims.bolt_holes))
         sizes = {p.name: p.stat().st_size for p in sorted(out.iterdir())}
