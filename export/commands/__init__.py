@@ -7,4 +7,4 @@ kernel.
 """
 
 #: Sub-command modules, in the order ``strainwave --help`` lists them.
-COMMAND_MODULES: tuple[str, ...] = ("init", "solve", "analyze", "build", "check", "presets")
+COMMAND_MODULES: tuple[str, ...] = ("init", "solve", "analyze", "build", "check", "sweep", "presets")

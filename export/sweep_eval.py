@@ -1,0 +1,206 @@
+"""One design of a sweep, evaluated where a worker runs it: figures and file paths out, never
+CAD shapes (they stay in the worker).
+
+The evaluation is the lean part of what ``strainwave analyze`` / ``check`` / ``build`` do,
+the figures the sweep reports and nothing else: one kinematic solve per principle, one
+active-flank fit per principle (the exact one only when the stages need no analysis), the
+backlash of the teeth in mesh for the CS of each principle on its own kinematics, and the
+CTP pieces against the swept region. Skipped, because the sweep reports none of it: the
+trajectories of tooth #1 (two times 181 WG angles, a third of an analysis), the two mixed
+backlash tables (the CS of one principle on the other's kinematics), the envelope-method
+cross-check, plots, CSV and JSON. Those figures are computed by the same functions as in
+:func:`strainwave.profiles.analysis.analyze`, so they are the same numbers
+(tests/test_sweep_eval.py compares them).
+
+``check`` runs the 2D clearance sweep of ``strainwave check`` (the design's ``[check]``
+angles, principle and tolerance) against the CS section as built: the verdict and the smallest
+clearance come from it; the 3D volume cross-check on the part meshes needs the solids and is
+left to ``build``. ``build`` writes the design's whole folder (``strainwave build``) and takes
+its interference figures from that build.
+
+Status of a row: ``ok``; ``refused`` when the loader refuses the design or the design cannot
+be solved, fitted or built (the reasons ``strainwave build`` gives with exit code 2);
+``failed`` when anything else raises (the message is the reason; the sweep goes on).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from strainwave.profiles import PRINCIPLES, DesignError, solve
+from strainwave.profiles.analysis import FlankCurve, backlash, teeth_in_depth
+from strainwave.profiles.fitting import sample_cs_flank
+from strainwave.profiles.swept import classify_pieces, fit_active_flank
+
+from .design import Design, DesignFileError, design_from_mapping
+from .sweep_file import nested
+
+__all__ = ["FIGURES", "figure_columns", "evaluate_design", "evaluate_batch", "Task"]
+
+#: The figure columns of each stage, with what they hold (units in the names).
+FIGURES: dict[str, dict[str, str]] = {
+    "solve": {f"{p}_ced{d}_span_deg": f"CED-{d} span, {p} principle: largest minus smallest "
+                                      "conjugate angle phi1 over its three pieces"
+              for p in PRINCIPLES for d in (1, 2)},
+    "analyze": {"teeth_in_mesh": "teeth from #1 whose tip reaches into the CS tooth depth"} | {
+        name: text for p in PRINCIPLES for name, text in (
+            (f"{p}_backlash_min_um", f"smallest normal backlash of the teeth in mesh, CS of the "
+                                     f"{p} principle on {p} kinematics"),
+            (f"{p}_backlash_max_um", f"largest normal backlash, the same teeth and CS"),
+            (f"{p}_undercut_ced1_um", f"deepest CED-1 CTP point inside the swept region, {p}"),
+            (f"{p}_undercut_ced2_um", f"deepest CED-2 CTP point inside the swept region, {p}"))},
+    "check": {"interference": "True when an overlap is deeper than check.tolerance",
+              "min_clearance_um": "smallest FS/CS clearance over the WG angles of the check "
+                                  "(< 0: overlap depth)"},
+    "build": {"folder": "the design's build folder, relative to the sweep folder"},
+}
+
+#: A task: (design number, the design's varied values).
+Task = tuple[int, dict[str, Any]]
+
+
+def figure_columns(stages: tuple[str, ...]) -> tuple[str, ...]:
+    """The figure columns that ``stages`` fill, in their order."""
+    return tuple(name for stage in FIGURES if stage in stages for name in FIGURES[stage])
+
+
+def _span_deg(domain) -> float | None:
+    phi1 = [piece.phi1 for piece in domain.pieces if piece.size]
+    if not phi1:
+        return None
+    values = np.concatenate(phi1)
+    return math.degrees(float(values.max() - values.min()))
+
+
+def _solve_all(design: Design) -> dict[str, Any]:
+    results = {}
+    for principle in PRINCIPLES:
+        result = solve(design.gear, principle, "kinematic", design.solver)
+        if not result.success:
+            raise DesignError(f"{principle} principle: the conjugate solution failed: "
+                              f"{result.message}")
+        results[principle] = result
+    return results
+
+
+def _fit(results: dict[str, Any], principles: tuple[str, ...]) -> dict[str, Any]:
+    fits = {}
+    for principle in principles:
+        try:
+            fits[principle] = fit_active_flank(results[principle])
+        except DesignError as err:
+            raise DesignError(f"{principle} principle: {err}") from None
+    return fits
+
+
+def _analysis_figures(results: dict[str, Any], fits: dict[str, Any]) -> dict[str, Any]:
+    curves = {p: FlankCurve(sample_cs_flank(fit.flank)) for p, fit in fits.items()}
+    exact = results["exact"]
+    teeth = teeth_in_depth(exact.model, exact.profile, curves["exact"].tip_radius)
+    figures: dict[str, Any] = {"teeth_in_mesh": teeth}
+    for p in PRINCIPLES:
+        normal = backlash(results[p].model, results[p].profile, curves[p], teeth).normal
+        figures[f"{p}_backlash_min_um"] = float(normal.min() * 1e3)
+        figures[f"{p}_backlash_max_um"] = float(normal.max() * 1e3)
+        classes = classify_pieces(results[p], fits[p].boundary)
+        for d in (1, 2):
+            depths = [c.max_depth_um for c in classes if c.domain == f"CED-{d}"]
+            figures[f"{p}_undercut_ced{d}_um"] = max(depths) if depths else None
+    return figures
+
+
+def _clearance_figures(min_clearance: np.ndarray, tolerance: float) -> dict[str, Any]:
+    smallest = float(np.min(min_clearance))
+    return {"interference": bool(smallest < -tolerance), "min_clearance_um": smallest * 1e3}
+
+
+def clearance_sweep(design: Design, exact_fit, results: dict[str, Any]) -> np.ndarray:
+    """The smallest clearance (mm) at each WG angle of the design's check: the 2D sweep of
+    ``strainwave check`` against the CS section as built (the exact principle's active
+    flank, moved by ``circular_spline.flank_offset``). The one adapter to the interference
+    module of today (``cad/interference.py``)."""
+    from strainwave.cad.interference import (cs_local_geometry, fs_tooth_outline,
+                                             space_polyline, sweep_2d)
+    from strainwave.cad.outline import circular_spline_outline
+
+    gear = design.gear
+    fs_dims = design.flexspline.resolve(gear)
+    cs_dims = design.circular_spline.resolve(gear, fs_dims)
+    flank = exact_fit.flank.offset(design.circular_spline.flank_offset)
+    outline = circular_spline_outline(gear, flank, cs_dims)
+    space = space_polyline(outline.flank, outline.root_radius)
+    cs = cs_local_geometry(space, gear.circular_spline_teeth, cs_dims.outer_diameter / 2)
+    angles = np.linspace(0.0, 2 * math.pi, design.check.angles, endpoint=False)
+    model = results[design.check.principle].model
+    return sweep_2d(model, fs_tooth_outline(gear), cs, angles).min_clearance
+
+
+def _build(design: Design, folder: Path) -> Any:
+    """``strainwave build`` of the design into ``folder`` (atomic); its interference report."""
+    from .pipeline import build_design, write_build_log
+    from .progress import Progress
+    from .staging import staged_folder
+
+    progress = Progress("sweep build", stream=io.StringIO())
+    with staged_folder(folder) as staging:
+        result = build_design(design, staging, progress)
+        write_build_log(progress.stages, progress.elapsed, staging / "build.log")
+    return result.interference
+
+
+def _figures(design: Design, stages: tuple[str, ...], build_folder: Path | None) -> dict:
+    results = _solve_all(design)
+    figures: dict[str, Any] = {}
+    for p in PRINCIPLES:
+        for d, domain in enumerate(results[p].domains, start=1):
+            figures[f"{p}_ced{d}_span_deg"] = _span_deg(domain)
+    if "analyze" in stages or "check" in stages:
+        fits = _fit(results, PRINCIPLES if "analyze" in stages else ("exact",))
+        if "analyze" in stages:
+            figures |= _analysis_figures(results, fits)
+        if "check" in stages and "build" not in stages:
+            figures |= _clearance_figures(clearance_sweep(design, fits["exact"], results),
+                                          design.check.tolerance)
+    if "build" in stages and build_folder is not None:
+        report = _build(design, build_folder)
+        figures |= _clearance_figures(report.sweep.min_clearance, report.tolerance)
+        figures["folder"] = f"{build_folder.parent.name}/{build_folder.name}"
+    return figures
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def evaluate_design(index: int, point: dict[str, Any], base: Design, stages: tuple[str, ...],
+                    build_root: str | None = None) -> dict[str, Any]:
+    """The row of design ``index``: ``point`` (dotted keys) on top of ``base``.
+
+    Never raises for the design's sake: a refusal or an exception is the row's status and
+    reason. ``build_root`` is the folder of the designs' build folders (with "build").
+    """
+    started = time.perf_counter()
+    row: dict[str, Any] = {"design": index, **point, "status": "ok", "reason": ""}
+    try:
+        design = design_from_mapping(nested(point) | {"name": f"{base.name}-{index:05d}"}, base)
+        folder = Path(build_root) / f"{index:05d}" if build_root is not None else None
+        row |= _figures(design, stages, folder)
+    except (DesignFileError, DesignError) as err:
+        row |= {"status": "refused", "reason": _one_line(err)}
+    except Exception as err:  # noqa: BLE001 - a sweep reports a failing design, it goes on
+        row |= {"status": "failed", "reason": _one_line(f"{type(err).__name__}: {err}")}
+    row["seconds"] = time.perf_counter() - started
+    return row
+
+
+def evaluate_batch(tasks: list[Task], base: Design, stages: tuple[str, ...],
+                   build_root: str | None = None, evaluate=evaluate_design) -> list[dict]:
+    """The rows of a batch of tasks, evaluated one after the other (one task per worker call:
+    scheduling costs are paid per batch, not per design)."""
+    return [evaluate(index, point, base, stages, build_root) for index, point in tasks]
