@@ -29,7 +29,7 @@ import io
 import math
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -41,7 +41,8 @@ from strainwave.profiles.swept import classify_pieces, fit_active_flank
 from .design import Design, DesignFileError, design_from_mapping
 from .sweep_file import nested
 
-__all__ = ["FIGURES", "figure_columns", "evaluate_design", "evaluate_batch", "Task"]
+__all__ = ["FIGURES", "figure_columns", "design_figures", "evaluate_design", "evaluate_batch",
+           "clearance_sweep", "Task"]
 
 #: The figure columns of each stage, with what they hold (units in the names).
 FIGURES: dict[str, dict[str, str]] = {
@@ -154,9 +155,13 @@ def _build(design: Design, folder: Path) -> Any:
     return result.interference
 
 
-def _figures(design: Design, stages: tuple[str, ...], build_folder: Path | None) -> dict:
+def design_figures(design: Design, stages: tuple[str, ...], build_folder: Path | None = None,
+                   figures: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The figures of ``stages`` for one validated design, filled into ``figures`` stage by
+    stage (so that a design refused by the fit keeps its CED spans). Raises DesignError when
+    the design cannot be solved, fitted or built."""
+    figures = {} if figures is None else figures
     results = _solve_all(design)
-    figures: dict[str, Any] = {}
     for p in PRINCIPLES:
         for d, domain in enumerate(results[p].domains, start=1):
             figures[f"{p}_ced{d}_span_deg"] = _span_deg(domain)
@@ -179,28 +184,35 @@ def _one_line(text: str) -> str:
 
 
 def evaluate_design(index: int, point: dict[str, Any], base: Design, stages: tuple[str, ...],
-                    build_root: str | None = None) -> dict[str, Any]:
+                    build_root: str | None = None,
+                    figures: Callable = design_figures) -> dict[str, Any]:
     """The row of design ``index``: ``point`` (dotted keys) on top of ``base``.
 
     Never raises for the design's sake: a refusal or an exception is the row's status and
-    reason. ``build_root`` is the folder of the designs' build folders (with "build").
+    reason. ``build_root`` is the folder of the designs' build folders (with "build");
+    ``figures`` computes the figures (:func:`design_figures`; a module-level function, so
+    that it pickles, when a test needs another).
     """
     started = time.perf_counter()
     row: dict[str, Any] = {"design": index, **point, "status": "ok", "reason": ""}
+    found: dict[str, Any] = {}
     try:
         design = design_from_mapping(nested(point) | {"name": f"{base.name}-{index:05d}"}, base)
         folder = Path(build_root) / f"{index:05d}" if build_root is not None else None
-        row |= _figures(design, stages, folder)
+        figures(design, stages, folder, found)
     except (DesignFileError, DesignError) as err:
         row |= {"status": "refused", "reason": _one_line(err)}
     except Exception as err:  # noqa: BLE001 - a sweep reports a failing design, it goes on
         row |= {"status": "failed", "reason": _one_line(f"{type(err).__name__}: {err}")}
+    row |= found
     row["seconds"] = time.perf_counter() - started
     return row
 
 
 def evaluate_batch(tasks: list[Task], base: Design, stages: tuple[str, ...],
-                   build_root: str | None = None, evaluate=evaluate_design) -> list[dict]:
+                   build_root: str | None = None,
+                   figures: Callable = design_figures) -> list[dict[str, Any]]:
     """The rows of a batch of tasks, evaluated one after the other (one task per worker call:
     scheduling costs are paid per batch, not per design)."""
-    return [evaluate(index, point, base, stages, build_root) for index, point in tasks]
+    return [evaluate_design(index, point, base, stages, build_root, figures)
+            for index, point in tasks]

@@ -31,10 +31,10 @@ _MAX_TICKS = 12
 _NO_VALUE = "#eeeeee"          # cells and points without an ok design
 
 
-def _figure_colours(plt):
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad(_NO_VALUE)
-    return cmap
+def _figure_colours():
+    from matplotlib import colormaps
+
+    return colormaps["viridis"].with_extremes(bad=_NO_VALUE)
 
 
 def feasibility(row: dict[str, Any]) -> str:
@@ -112,19 +112,18 @@ def _cells(plan: SweepPlan, rows: list[dict], a: int, b: int):
     return rank, good, total, members
 
 
-def _class_legend(ax, plt) -> None:
+def _class_legend(fig, plt) -> None:
     handles = [plt.Line2D([], [], marker="s", ls="", color=CLASS_COLOURS[c], label=c)
                for c in CLASSES]
-    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-              frameon=False)
+    fig.legend(handles=handles, fontsize=8, loc="upper left", ncol=4, frameon=False,
+               bbox_to_anchor=(0.0, 1.0))
 
 
-def _grid_panels(plt, axes_row, plan, rows, a, b, maps) -> None:
+def _grid_panels(fig, axes_row, plan, rows, a, b, maps) -> None:
     from matplotlib.colors import BoundaryNorm, ListedColormap
 
     rank, good, total, members = _cells(plan, rows, a, b)
-    cmap = ListedColormap([CLASS_COLOURS[c] for c in CLASSES])
-    cmap.set_bad(_NO_VALUE)
+    cmap = ListedColormap([CLASS_COLOURS[c] for c in CLASSES]).with_extremes(bad=_NO_VALUE)
     ax = axes_row[0]
     ax.imshow(np.ma.masked_invalid(rank), cmap=cmap, norm=BoundaryNorm(np.arange(-0.5, 4), 4),
               origin="lower", aspect="auto", interpolation="nearest")
@@ -133,23 +132,22 @@ def _grid_panels(plt, axes_row, plan, rows, a, b, maps) -> None:
             ax.text(i, j, f"{good[j, i]}/{total[j, i]}", ha="center", va="center", fontsize=7,
                     color="white")
     ax.set_title("feasibility (best in cell)", fontsize=9)
-    _class_legend(ax, plt)
     for ax, name in zip(axes_row[1:], maps):
         values = np.full(rank.shape, np.nan)
         for (i, j), cell in members.items():
             found = [r[name] for r in cell if r["status"] == "ok" and r.get(name) is not None]
             if found:
                 values[j, i] = float(np.median(found))
-        shown = ax.imshow(np.ma.masked_invalid(values), cmap=_figure_colours(plt), origin="lower",
+        shown = ax.imshow(np.ma.masked_invalid(values), cmap=_figure_colours(), origin="lower",
                           aspect="auto", interpolation="nearest")
-        plt.colorbar(shown, ax=ax, shrink=0.85)
+        fig.colorbar(shown, ax=ax, shrink=0.9, pad=0.03).ax.tick_params(labelsize=7)
         ax.set_title(name + (" (median in cell)" if total.max() > 1 else ""), fontsize=9)
     for ax in axes_row:
         _ticks(ax, plan.axes[a], "x")
         _ticks(ax, plan.axes[b], "y")
 
 
-def _point_panels(plt, axes_row, plan, rows, a, b, maps) -> None:
+def _point_panels(fig, axes_row, plan, rows, a, b, maps) -> None:
     x = {r["design"]: _position(plan, a, r["design"]) for r in rows}
     y = {r["design"]: _position(plan, b, r["design"]) for r in rows}
     ax = axes_row[0]
@@ -159,20 +157,19 @@ def _point_panels(plt, axes_row, plan, rows, a, b, maps) -> None:
             ax.scatter([x[d] for d in chosen], [y[d] for d in chosen], s=18,
                        color=CLASS_COLOURS[cls], label=cls)
     ax.set_title("feasibility", fontsize=9)
-    _class_legend(ax, plt)
     for ax, name in zip(axes_row[1:], maps):
         ok = [r for r in rows if r["status"] == "ok" and r.get(name) is not None]
         if ok:
             shown = ax.scatter([x[r["design"]] for r in ok], [y[r["design"]] for r in ok],
                                c=[r[name] for r in ok], s=18, cmap="viridis")
-            plt.colorbar(shown, ax=ax, shrink=0.85)
+            fig.colorbar(shown, ax=ax, shrink=0.9, pad=0.03).ax.tick_params(labelsize=7)
         ax.set_title(name, fontsize=9)
     for ax in axes_row:
         _ticks(ax, plan.axes[a], "x")
         _ticks(ax, plan.axes[b], "y")
 
 
-def _line_panels(plt, axes_row, plan, rows, maps) -> None:
+def _line_panels(fig, axes_row, plan, rows, maps) -> None:
     x = {r["design"]: _position(plan, 0, r["design"]) for r in rows}
     ax = axes_row[0]
     for cls in CLASSES:
@@ -182,7 +179,6 @@ def _line_panels(plt, axes_row, plan, rows, maps) -> None:
                        color=CLASS_COLOURS[cls], label=cls)
     ax.set_yticks([])
     ax.set_title("feasibility", fontsize=9)
-    _class_legend(ax, plt)
     for ax, name in zip(axes_row[1:], maps):
         for cls in CLASSES[:2]:
             ok = sorted((x[r["design"]], r[name]) for r in rows if feasibility(r) == cls
@@ -203,20 +199,23 @@ def write_maps(plan: SweepPlan, rows: list[dict[str, Any]], maps: tuple[str, ...
     written = []
     for a, b in pairs:
         panels = 1 + len(maps)
-        fig, axes_row = plt.subplots(1, panels, figsize=(4.4 * panels, 3.7),
-                                     layout="constrained", squeeze=False)
+        # A fixed layout: matplotlib's layout engines take seconds per figure here.
+        width = 4.2 * panels
+        fig, axes_row = plt.subplots(1, panels, figsize=(width, 3.9), squeeze=False)
+        fig.subplots_adjust(left=1.0 / width, right=1 - 0.1 / width, bottom=0.24, top=0.84,
+                            wspace=0.4)
         axes_row = list(axes_row[0])
+        _class_legend(fig, plt)
         first = plan.axes[a]
         if b is None:
-            _line_panels(plt, axes_row, plan, rows, maps)
+            _line_panels(fig, axes_row, plan, rows, maps)
             name, caption = "map-1.png", f"{_label(first)}: feasibility and figures"
         else:
             second = plan.axes[b]
             both_grid = first.kind == second.kind == "grid"
-            (_grid_panels if both_grid else _point_panels)(plt, axes_row, plan, rows, a, b,
+            (_grid_panels if both_grid else _point_panels)(fig, axes_row, plan, rows, a, b,
                                                            maps)
-            for ax in axes_row:
-                ax.set_ylabel(_label(second), fontsize=8)
+            axes_row[0].set_ylabel(_label(second), fontsize=8)
             name = f"map-{a + 1}-{b + 1}.png"
             caption = f"{_label(second)} against {_label(first)}: feasibility and figures"
         for ax in axes_row:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, TextIO
 
-from .sweep_eval import evaluate_batch, evaluate_design
+from .sweep_eval import design_figures, evaluate_batch
 from .sweep_executors import Workers
 from .sweep_file import SweepPlan
 from .sweep_results import SweepResults
@@ -112,10 +112,11 @@ def _died(tasks: list, err: BaseException) -> list[dict[str, Any]]:
 
 def run_sweep(plan: SweepPlan, results: SweepResults, out: Path, workers: Workers,
               stream: TextIO | None = None, build_root: Path | None = None,
-              evaluate: Callable = evaluate_design) -> SweepRun:
+              figures: Callable = design_figures) -> SweepRun:
     """Evaluate every design of ``plan`` that ``results`` does not hold yet, on ``workers``,
-    writing ``results.csv`` into ``out`` after every batch. ``evaluate`` (a module-level
-    function, so that it pickles) is :func:`evaluate_design` unless a test needs another."""
+    writing ``results.csv`` into ``out`` after every batch. ``figures`` (a module-level
+    function, so that it pickles) is :func:`~strainwave.export.sweep_eval.design_figures`
+    unless a test needs another."""
     started = time.perf_counter()
     resumed = len(results.rows)
     queue: deque[tuple[list, bool]] = deque()
@@ -141,7 +142,7 @@ def run_sweep(plan: SweepPlan, results: SweepResults, out: Path, workers: Worker
                              for _ in range(min(size, len(pending_designs)))]
                     suspect = False
                 future = workers.executor.submit(evaluate_batch, tasks, plan.base,
-                                                 plan.stages, root, evaluate)
+                                                 plan.stages, root, figures)
                 out_now[future] = (tasks, suspect)
             finished, _ = wait(list(out_now), timeout=1.0, return_when=FIRST_COMPLETED)
             broken = False
