@@ -1,0 +1,135 @@
+"""The sweep's long cases (``-m slow``; CI runs them with the optional extras installed):
+the same results.csv on a real Dask cluster (``dask.distributed.LocalCluster``: a scheduler
+and two worker processes on 127.0.0.1, started here), a sweep killed with SIGKILL halfway and
+resumed, and results.parquet.
+
+Without dask.distributed or pyarrow these skip, except in CI (CI=true), where .ci/run installs
+the ``distributed`` and ``parquet`` extras before the slow selection and a missing one is a
+failure.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from cli_runner import run_cli
+from test_sweep_run import SWEEP, without_seconds
+
+pytestmark = pytest.mark.slow
+
+
+def _needs(module: str, extra: str):
+    try:
+        return __import__(module)
+    except ImportError:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{module} is missing in CI: .ci/run must install the '{extra}' extra")
+        pytest.skip(f"{module} is not installed (pip install -e \".[{extra}]\")")
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The grid of tests/test_sweep_run.py with one local worker."""
+    folder = tmp_path_factory.mktemp("reference")
+    (folder / "grid.toml").write_text(SWEEP, encoding="utf-8")
+    done = run_cli("sweep", folder / "grid.toml", "--out", folder / "out", "--workers", "1")
+    assert done.returncode == 0, done.stderr
+    return folder / "grid.toml", folder / "out"
+
+
+def test_dask_cluster_gives_the_same_results(reference, tmp_path):
+    _needs("distributed", "distributed")
+    from distributed import LocalCluster
+
+    sweep_file, one = reference
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        done = run_cli("sweep", sweep_file, "--out", tmp_path / "dask", "--scheduler", address)
+    assert done.returncode == 0, done.stderr
+    assert f"on the Dask cluster at {address} (2 worker threads)" in done.stdout
+    assert without_seconds((tmp_path / "dask" / "results.csv").read_text()) == \
+        without_seconds((one / "results.csv").read_text())
+
+
+KILLED = """
+stages = ["solve"]
+batch = 1
+[grid]
+"wave_generator.deformation_coefficient" = [0.95, 0.975, 1.0, 1.025, 1.05, 1.075]
+"gear.flexspline_teeth" = [150, 156, 160, 170, 180]
+[tie]
+"gear.circular_spline_teeth" = "gear.flexspline_teeth + 2"
+"""
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    try:
+        return list(csv.DictReader(io.StringIO(path.read_text())))
+    except FileNotFoundError:
+        return []
+
+
+def test_killed_sweep_resumes_with_every_design_once(tmp_path):
+    sweep_file = tmp_path / "killed.toml"
+    sweep_file.write_text(KILLED, encoding="utf-8")
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "strainwave.export.cli", "sweep",
+                                str(sweep_file), "--out", str(out), "--workers", "1"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while len(_rows(out / "results.csv")) < 8 and process.poll() is None:
+            assert time.monotonic() < deadline, "the sweep wrote no rows in 120 s"
+            time.sleep(0.05)
+        os.killpg(process.pid, signal.SIGKILL)        # the sweep and its worker process
+    finally:
+        process.wait(timeout=60)
+    assert process.returncode == -signal.SIGKILL
+    before = _rows(out / "results.csv")
+    assert 8 <= len(before) < 30, "killed halfway"
+    done = run_cli("sweep", sweep_file, "--out", out, "--workers", "2", "--resume")
+    assert done.returncode == 0, done.stderr
+    assert f"resuming: {len(before)} of 30 designs are done" in done.stderr
+    assert f"evaluated {30 - len(before)} designs" in done.stdout
+    after = _rows(out / "results.csv")
+    assert [int(r["design"]) for r in after] == list(range(1, 31))     # each once, in order
+    by_number = {r["design"]: r for r in after}
+    assert all(by_number[r["design"]] == r for r in before)   # kept as they were, seconds too
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")
+                and p.name != ".sweep.lock"]
+    # The same rows as a sweep that was never interrupted.
+    fresh = run_cli("sweep", sweep_file, "--out", tmp_path / "fresh", "--workers", "2")
+    assert fresh.returncode == 0
+    assert without_seconds((out / "results.csv").read_text()) == \
+        without_seconds((tmp_path / "fresh" / "results.csv").read_text())
+    statuses = {r["status"] for r in after}
+    assert statuses == {"ok", "refused"}
+
+
+def test_parquet_holds_the_csv_rows(reference):
+    _needs("pyarrow", "parquet")
+    import pyarrow.parquet as pq
+
+    _, one = reference
+    table = pq.read_table(one / "results.parquet").to_pylist()
+    rows = list(csv.DictReader(io.StringIO((one / "results.csv").read_text())))
+    assert [r["design"] for r in table] == [int(r["design"]) for r in rows]
+    assert list(table[0]) == list(rows[0])
+    for got, want in zip(table, rows):
+        assert got["status"] == want["status"] and got["reason"] == want["reason"]
+        if want["status"] == "ok":
+            assert got["exact_backlash_min_um"] == pytest.approx(
+                float(want["exact_backlash_min_um"]), rel=1e-9)
+            assert got["teeth_in_mesh"] == int(want["teeth_in_mesh"])
+        assert got["gear.module"] == float(want["gear.module"])
