@@ -33,10 +33,12 @@ a count key takes a tie result only when it is a whole number (else that design 
 
 The designs are the grid's full factorial crossed with the ``n`` sampled points (the same
 points for every grid cell, so that cells compare); with only one of the two, that one. Every
-value is checked by the design loader (:func:`strainwave.export.design.design_from_mapping`)
-before anything runs: an unknown key or a value of the wrong type stops the sweep (exit 2);
-a value the loader refuses only in combination (z2 - z1 odd, a part that does not fit) makes
-that design a ``refused`` row.
+value is checked alone by the design loader (:func:`strainwave.export.design.check_value`:
+known key, type, finite, within its range or one of its choices) before anything runs, and
+a value it refuses stops the sweep (exit 2); each design is then built by the loader
+(:func:`~strainwave.export.design.design_from_mapping`) where it runs, and a design refused
+only for a combination of values (z2 - z1 odd, a part that does not fit the gear, a tie
+result out of range) is a ``refused`` row.
 """
 
 from __future__ import annotations
@@ -51,7 +53,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .design import (PRESET_NAMES, SCHEMA, Design, DesignFileError, design_from_mapping,
+from strainwave.profiles.keys import KEYS, SECTIONS
+
+from .design import (PRESET_NAMES, Design, DesignFileError, check_value, design_from_mapping,
                      design_to_mapping, load_design, preset_design)
 
 __all__ = ["SweepFileError", "Axis", "Tie", "SweepPlan", "STAGES", "MAX_DESIGNS",
@@ -68,14 +72,13 @@ class SweepFileError(ValueError):
     """A sweep file that cannot be used; the message is one line that says what and why."""
 
 
-# --- the design loader, seen through one adapter (the key registry replaces SCHEMA later) ---
+# --- the design keys: the registry and the loader's one check of a single value ---
 
 def key_kind(key: str) -> str | None:
-    """The loader's kind of a dotted design key ("length", "angle", "ratio", "count",
-    "choice"), None when the loader has no such key."""
-    section, _, name = key.partition(".")
-    entry = SCHEMA.get(section, {}).get(name)
-    return entry[0] if entry else None
+    """The registry's kind of a dotted design key ("length", "angle", "ratio", "count",
+    "choice"), None when there is no such key."""
+    entry = KEYS.get(key)
+    return entry.kind if entry else None
 
 
 def nested(point: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -87,15 +90,13 @@ def nested(point: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return data
 
 
-def _check_types(where: str, point: dict[str, Any], base: Design) -> None:
-    """Run ``point`` through the loader on top of ``base``; stop on what the loader refuses
-    for the value itself (unknown key, wrong type). A refusal that comes from the value's
-    range or its combination with other keys (the loader raises it from a ParameterError or
-    DesignError) is left to the design it belongs to."""
-    try:
-        design_from_mapping(nested(point), base)
-    except DesignFileError as err:
-        if err.__cause__ is None:
+def _check_values(where: str, point: dict[str, Any]) -> None:
+    """Each value of ``point`` through the loader's check of a single value (known key,
+    type, finite, range or choices); relations to other keys are left to the designs."""
+    for key, value in point.items():
+        try:
+            check_value(key, value)
+        except DesignFileError as err:
             raise SweepFileError(f"{where}: {err}") from None
 
 
@@ -164,7 +165,7 @@ def _flatten(table: dict[str, Any]) -> dict[str, Any]:
     """Sub-tables named after design sections ([grid.gear]) -> dotted keys."""
     flat: dict[str, Any] = {}
     for key, value in table.items():
-        if isinstance(value, dict) and key in SCHEMA:
+        if isinstance(value, dict) and key in SECTIONS:
             for sub, sub_value in value.items():
                 flat[f"{key}.{sub}"] = sub_value
         else:
@@ -175,7 +176,7 @@ def _flatten(table: dict[str, Any]) -> dict[str, Any]:
 def _design_key(key: str, where: str, path: Path) -> str:
     if key_kind(key) is None:
         raise _fail(path, f"[{where}] {key!r}: not a design key; design keys are "
-                          "SECTION.KEY with SECTION one of " + str(sorted(SCHEMA)))
+                          "SECTION.KEY with SECTION one of " + str(sorted(SECTIONS)))
     return key
 
 
@@ -205,7 +206,7 @@ def _stages(data: dict[str, Any], path: Path) -> tuple[str, ...]:
     return tuple(s for s in STAGES if s in stages or s == "solve")
 
 
-def _grid_axes(grid: Any, path: Path, base: Design) -> list[Axis]:
+def _grid_axes(grid: Any, path: Path) -> list[Axis]:
     if not isinstance(grid, dict):
         raise _fail(path, f"grid = {_shown(grid)}: must be a table, [grid]")
     if not grid:
@@ -238,8 +239,7 @@ def _grid_axes(grid: Any, path: Path, base: Design) -> list[Axis]:
             keys = (_design_key(label, "grid", path),)
             steps = tuple((v,) for v in values)
         for step in steps:
-            _check_types(f"sweep file {str(path)!r}, [grid] {label}", dict(zip(keys, step)),
-                         base)
+            _check_values(f"sweep file {str(path)!r}, [grid] {label}", dict(zip(keys, step)))
         if len(set(map(repr, steps))) != len(steps):
             raise _fail(path, f"[grid] {label} = {_shown(values)}: a value appears twice")
         axes.append(Axis(label=label, keys=keys, steps=steps, kind="grid"))
@@ -252,7 +252,7 @@ def _whole(name: str, value: Any, low: int, path: Path, where: str) -> int:
     return value
 
 
-def _sample_axes(sample: Any, path: Path, base: Design) -> tuple[list[Axis], int]:
+def _sample_axes(sample: Any, path: Path) -> tuple[list[Axis], int]:
     if not isinstance(sample, dict):
         raise _fail(path, f"sample = {_shown(sample)}: must be a table, [sample]")
     flat = _flatten(sample)
@@ -286,8 +286,7 @@ def _sample_axes(sample: Any, path: Path, base: Design) -> tuple[list[Axis], int
         else:
             drawn = [float(v) for v in rng.uniform(bounds[0], bounds[1], n)]
         for bound in bounds:
-            _check_types(f"sweep file {str(path)!r}, [sample] {key}",
-                         {key: float(bound) if kind != "count" else bound}, base)
+            _check_values(f"sweep file {str(path)!r}, [sample] {key}", {key: bound})
         axes.append(Axis(label=key, keys=(key,), steps=tuple((v,) for v in drawn),
                          kind="sample"))
     return axes, seed
@@ -432,10 +431,10 @@ def load_sweep(path: str | Path) -> SweepPlan:
     stages = _stages(data, path)
     if "grid" not in data and "sample" not in data:
         raise _fail(path, "nothing to sweep: give a [grid] table, a [sample] table or both")
-    axes = _grid_axes(data["grid"], path, base) if "grid" in data else []
+    axes = _grid_axes(data["grid"], path) if "grid" in data else []
     seed = None
     if "sample" in data:
-        sampled, seed = _sample_axes(data["sample"], path, base)
+        sampled, seed = _sample_axes(data["sample"], path)
         axes += sampled
     keys = [k for axis in axes for k in axis.keys]
     repeated = sorted({k for k in keys if keys.count(k) > 1} | (set(keys) & set(fixed)))

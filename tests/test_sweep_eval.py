@@ -64,7 +64,7 @@ def test_refused_and_failed_rows():
     # A wrong type that slipped past the plan (it cannot: the plan checks types) is refused
     # by the loader too, not a crash.
     wrong = evaluate_design(5, {"gear.module": "big"}, base, ("solve",))
-    assert wrong["status"] == "refused" and "must be a number" in wrong["reason"]
+    assert wrong["status"] == "refused" and "must be a finite number" in wrong["reason"]
 
 
 def test_circle_crossing_lies_on_the_circle():
