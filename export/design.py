@@ -31,8 +31,8 @@ from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
 from strainwave.profiles.keys import KEYS, SECTIONS, keys_of, toml_message
 
 __all__ = ["Design", "DesignFileError", "load_design", "design_from_mapping", "design_to_mapping",
-           "design_units", "check_value", "parse_override", "check_name", "preset_design", "PRESET_NAMES",
-           "SCHEMA", "SCHEMA_KEYS"]
+           "design_units", "check_value", "parse_override", "read_toml", "check_name",
+           "preset_design", "PRESET_NAMES", "SCHEMA", "SCHEMA_KEYS"]
 
 PRESET_NAMES = tuple(PRESETS)
 
@@ -221,6 +221,19 @@ def parse_override(text: str) -> tuple[str, str, Any]:
     return section, sub, value
 
 
+def read_toml(path: Path, what: str) -> dict[str, Any]:
+    """The TOML file ``path`` as a mapping; :class:`DesignFileError` in one line naming
+    ``what`` it is ("design file") when it is missing, unreadable or not TOML."""
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DesignFileError(f"{what} {str(path)!r} does not exist") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise DesignFileError(f"{what} {str(path)!r} cannot be read: {err}") from None
+    except tomllib.TOMLDecodeError as err:
+        raise DesignFileError(f"{what} {str(path)!r} is not valid TOML: {err}") from None
+
+
 def load_design(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = (),
                 preset: str | None = None) -> Design:
     """Load a design file (or a preset; the reference gear when both are None) and apply
@@ -232,14 +245,7 @@ def load_design(path: str | Path | None = None, overrides: list[str] | tuple[str
     data: dict[str, Any] = {}
     if path is not None:
         path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise DesignFileError(f"design file {str(path)!r} does not exist") from None
-        except (OSError, UnicodeDecodeError) as err:
-            raise DesignFileError(f"design file {str(path)!r} cannot be read: {err}") from None
-        except tomllib.TOMLDecodeError as err:
-            raise DesignFileError(f"design file {str(path)!r} is not valid TOML: {err}") from None
+        data = read_toml(path, "design file")
         data.setdefault("name", path.stem)
     for text in overrides:
         section, key, value = parse_override(text)

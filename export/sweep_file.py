@@ -46,7 +46,6 @@ from __future__ import annotations
 import ast
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -56,7 +55,7 @@ import numpy as np
 from strainwave.profiles.keys import KEYS, SECTIONS
 
 from .design import (PRESET_NAMES, Design, DesignFileError, check_value, design_from_mapping,
-                     design_to_mapping, load_design, preset_design)
+                     design_to_mapping, load_design, preset_design, read_toml)
 
 __all__ = ["SweepFileError", "Axis", "Tie", "SweepPlan", "STAGES", "MAX_DESIGNS",
            "load_sweep", "nested", "key_kind"]
@@ -406,13 +405,9 @@ def load_sweep(path: str | Path) -> SweepPlan:
     """
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SweepFileError(f"sweep file {str(path)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise SweepFileError(f"sweep file {str(path)!r} cannot be read: {err}") from None
-    except tomllib.TOMLDecodeError as err:
-        raise SweepFileError(f"sweep file {str(path)!r} is not valid TOML: {err}") from None
+        data = read_toml(path, "sweep file")
+    except DesignFileError as err:
+        raise SweepFileError(str(err)) from None
     unknown = [k for k in data if k not in _TOP_KEYS]
     if unknown:
         raise _fail(path, f"{unknown[0]} = {_shown(data[unknown[0]])}: unknown key; allowed "

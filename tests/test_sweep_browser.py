@@ -13,7 +13,7 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 from chromium import Chromium, find_chromium, png_size
-from cli_runner import run_cli
+from sweep_helpers import sweep_into
 
 SWEEP = """
 [fixed]
@@ -31,11 +31,7 @@ seed = 2
 
 @pytest.fixture(scope="module")
 def sweep_page(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("sweep-page")
-    (folder / "page.toml").write_text(SWEEP, encoding="utf-8")
-    done = run_cli("sweep", folder / "page.toml", "--out", folder / "out", "--workers", "2")
-    assert done.returncode == 0, done.stderr
-    return folder / "out"
+    return sweep_into(tmp_path_factory.mktemp("page"), SWEEP, "--workers", "2")[1]
 
 
 @pytest.fixture(scope="module")

@@ -1,10 +1,6 @@
 """``strainwave sweep`` on local processes: the same results.csv (but for the seconds) with 1
 and 2 workers, refusals and failures as rows, a worker that dies, resuming, the progress bar.
-
-The grid: 12 designs of the reference tooth at 300 profile samples (a quarter of the
-default), 3 of them ok; refused: 2 by the solver (deformation coefficient 0.95: no dual
-conjugation), 1 by the flank fit (module 0.3175 mm at 1.01: the CED-2 convex piece is
-empty) and 6 by the design loader (z2 - z1 odd).
+The grid is tests/sweep_helpers.py's: 12 designs, 3 ok, 9 refused for three reasons.
 """
 
 from __future__ import annotations
@@ -16,6 +12,7 @@ from pathlib import Path
 
 import pytest
 from cli_runner import run_cli
+from sweep_helpers import GRID, sweep_into, without_seconds
 
 from strainwave.export.sweep_eval import design_figures, figure_columns
 from strainwave.export.sweep_executors import open_workers
@@ -23,42 +20,19 @@ from strainwave.export.sweep_file import load_sweep
 from strainwave.export.sweep_results import SweepResults
 from strainwave.export.sweep_run import run_sweep
 
-SWEEP = """
-stages = ["solve", "analyze"]
-[fixed]
-"solver.profile_samples" = 300
-"solver.angle_grid_points" = 361
-[grid]
-"gear.module" = [0.3, 0.3175]
-"wave_generator.deformation_coefficient" = [0.95, 1.0, 1.01]
-teeth = [{"gear.flexspline_teeth" = 160, "gear.circular_spline_teeth" = 162},
-         {"gear.flexspline_teeth" = 160, "gear.circular_spline_teeth" = 163}]
-"""
-
-
-def without_seconds(text: str) -> list[list[str]]:
-    rows = list(csv.reader(io.StringIO(text)))
-    k = rows[0].index("seconds")
-    return [row[:k] + row[k + 1:] for row in rows]
+@pytest.fixture(scope="module")
+def one_worker(tmp_path_factory):
+    path, out, done = sweep_into(tmp_path_factory.mktemp("grid"), GRID, "--workers", "1")
+    return out, done, path
 
 
 @pytest.fixture(scope="module")
-def sweep_file(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("sweep") / "grid.toml"
-    path.write_text(SWEEP, encoding="utf-8")
-    return path
-
-
-@pytest.fixture(scope="module")
-def one_worker(sweep_file, tmp_path_factory):
-    out = tmp_path_factory.mktemp("one") / "out"
-    done = run_cli("sweep", sweep_file, "--out", out, "--workers", "1")
-    assert done.returncode == 0, done.stderr
-    return out, done
+def sweep_file(one_worker) -> Path:
+    return one_worker[2]
 
 
 def test_one_worker_rows(one_worker):
-    out, done = one_worker
+    out, done, _ = one_worker
     rows = list(csv.DictReader(io.StringIO((out / "results.csv").read_text())))
     assert [int(r["design"]) for r in rows] == list(range(1, 13))
     assert [r["status"] for r in rows].count("ok") == 3

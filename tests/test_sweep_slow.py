@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 from cli_runner import run_cli
-from test_sweep_run import SWEEP, without_seconds
+from sweep_helpers import GRID, sweep_into, without_seconds
 
 pytestmark = pytest.mark.slow
 
@@ -37,12 +37,9 @@ def _needs(module: str, extra: str):
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    """The grid of tests/test_sweep_run.py with one local worker."""
-    folder = tmp_path_factory.mktemp("reference")
-    (folder / "grid.toml").write_text(SWEEP, encoding="utf-8")
-    done = run_cli("sweep", folder / "grid.toml", "--out", folder / "out", "--workers", "1")
-    assert done.returncode == 0, done.stderr
-    return folder / "grid.toml", folder / "out"
+    """The grid of tests/sweep_helpers.py with one local worker."""
+    path, out, _ = sweep_into(tmp_path_factory.mktemp("grid"), GRID, "--workers", "1")
+    return path, out
 
 
 def test_dask_cluster_gives_the_same_results(reference, tmp_path):
