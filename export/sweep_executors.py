@@ -3,7 +3,8 @@ by default, or a Dask cluster through ``dask.distributed``'s ``Client.get_execut
 same Executor interface: the sweep loop does not know which it has).
 
 Processes, one thread each: OCCT (the build stage) holds the GIL and is not thread-safe.
-Local workers ignore SIGINT (the sweep's own process handles Ctrl-C and ends them). Dask is
+Local workers ignore SIGINT (the sweep's own process handles Ctrl-C and ends them) and die
+with the sweep's process. Dask is
 an optional extra (``pip install -e ".[distributed]"``); anything that starts a cluster
 (``dask-scheduler`` / ``dask-worker``, dask-jobqueue, dask-kubernetes, dask-mpi) gives the
 address that ``--scheduler`` takes, and the workers need strainwave installed.
@@ -11,11 +12,13 @@ address that ``--scheduler`` takes, and the workers need strainwave installed.
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
 import re
 import signal
 import socket
+import sys
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Iterator
@@ -25,6 +28,7 @@ __all__ = ["SchedulerError", "Workers", "default_workers", "parse_scheduler",
 
 INSTALL_HINT = ('pip install -e ".[distributed]" in the strainwave folder, or pip install '
                 '"dask[distributed]"')
+_PR_SET_PDEATHSIG = 1                 # linux/prctl.h
 _ADDRESS = re.compile(r"^(?:tcp://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.\-_]+):"
                       r"(?P<port>[0-9]{1,5})$")
 
@@ -64,9 +68,17 @@ def _probe(address: str, host: str, port: int, timeout: float) -> None:
                              ) from None
 
 
-def _ignore_interrupts() -> None:
+def _worker_start(sweep_pid: int) -> None:
+    """In each local worker: Ctrl-C is the sweep's to handle; SIGTERM ends the worker; and
+    on Linux the worker gets SIGTERM when the sweep's process dies, even by SIGKILL, so that
+    no orphan keeps computing (or keeps the output folder's lock, which it inherited)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM))
+        if os.getppid() != sweep_pid:     # the sweep died before prctl took effect
+            os._exit(1)
 
 
 class Workers:
@@ -94,7 +106,8 @@ class Workers:
 
 
 def _local_pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(max_workers=workers, initializer=_ignore_interrupts)
+    return ProcessPoolExecutor(max_workers=workers, initializer=_worker_start,
+                               initargs=(os.getpid(),))
 
 
 @contextmanager

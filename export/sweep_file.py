@@ -43,7 +43,6 @@ result out of range) is a ``refused`` row.
 
 from __future__ import annotations
 
-import ast
 import itertools
 import math
 from dataclasses import dataclass
@@ -54,10 +53,11 @@ import numpy as np
 
 from strainwave.profiles.keys import KEYS, SECTIONS
 
+from .sweep_ties import Tie, TieError, parse_tie
 from .design import (PRESET_NAMES, Design, DesignFileError, check_value, design_from_mapping,
                      design_to_mapping, load_design, preset_design, read_toml)
 
-__all__ = ["SweepFileError", "Axis", "Tie", "SweepPlan", "STAGES", "MAX_DESIGNS",
+__all__ = ["SweepFileError", "Axis", "SweepPlan", "STAGES", "MAX_DESIGNS",
            "load_sweep", "nested", "key_kind"]
 
 #: The stages a sweep can run, in the order they run.
@@ -113,18 +113,6 @@ class Axis:
 
     def step_label(self, i: int) -> str:
         return " / ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in self.steps[i])
-
-
-@dataclass(frozen=True)
-class Tie:
-    """A key computed from other keys, design by design (see the module docstring)."""
-
-    key: str
-    expression: str
-    tree: ast.Expression
-
-    def evaluate(self, values: dict[str, Any]) -> Any:
-        return _evaluate(self.tree.body, values)
 
 
 @dataclass(frozen=True)
@@ -245,9 +233,9 @@ def _grid_axes(grid: Any, path: Path) -> list[Axis]:
     return axes
 
 
-def _whole(name: str, value: Any, low: int, path: Path, where: str) -> int:
+def _whole(name: str, value: Any, low: int, path: Path, where: str = "") -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise _fail(path, f"[{where}] {name} = {_shown(value)}: must be a whole number >= {low}")
+        raise _fail(path, f"{where}{name} = {_shown(value)}: must be a whole number >= {low}")
     return value
 
 
@@ -259,8 +247,8 @@ def _sample_axes(sample: Any, path: Path) -> tuple[list[Axis], int]:
         if name not in flat:
             raise _fail(path, f"[sample] needs {name!r} (the number of points and the seed of "
                               "the random draws, whole numbers)")
-    n = _whole("n", flat.pop("n"), 1, path, "sample")
-    seed = _whole("seed", flat.pop("seed"), 0, path, "sample")
+    n = _whole("n", flat.pop("n"), 1, path, "[sample] ")
+    seed = _whole("seed", flat.pop("seed"), 0, path, "[sample] ")
     if not flat:
         raise _fail(path, "[sample] has no ranges: give at least one \"section.key\" = "
                           "[low, high]")
@@ -294,7 +282,7 @@ def _sample_axes(sample: Any, path: Path) -> tuple[list[Axis], int]:
 def _ties(table: Any, path: Path, taken: set[str]) -> list[Tie]:
     if not isinstance(table, dict):
         raise _fail(path, f"tie = {_shown(table)}: must be a table, [tie]")
-    ties = []
+    ties: list[Tie] = []
     for key, text in _flatten(table).items():
         _design_key(key, "tie", path)
         if key in taken:
@@ -304,74 +292,15 @@ def _ties(table: Any, path: Path, taken: set[str]) -> list[Tie]:
             raise _fail(path, f"[tie] {key} = {_shown(text)}: must be an expression in quotes, "
                               "e.g. \"gear.flexspline_teeth + 2\"")
         try:
-            tree = ast.parse(text, mode="eval")
-        except SyntaxError:
-            raise _fail(path, f"[tie] {key} = {text!r}: not an expression") from None
-        sections = {id(n.value) for n in ast.walk(tree.body) if isinstance(n, ast.Attribute)}
-        for node in ast.walk(tree.body):
-            problem = _disallowed(node)
-            if isinstance(node, ast.Name) and id(node) not in sections:
-                problem = f"{node.id!r} is not a design key (design keys are SECTION.KEY)"
-            if problem:
-                raise _fail(path, f"[tie] {key} = {text!r}: {problem}; allowed are numbers, "
-                                  "design keys, + - * /, unary minus and parentheses")
-        for ref in _references(tree.body):
+            tie = parse_tie(key, text)
+        except TieError as err:
+            raise _fail(path, f"[tie] {key} = {text!r}: {err}") from None
+        for ref in tie.references:
             if ref in {t.key for t in ties} or ref == key:
                 raise _fail(path, f"[tie] {key} = {text!r}: uses the tied key {ref}; tie "
                                   "expressions may use varied and base keys only")
-        ties.append(Tie(key=key, expression=text, tree=tree))
+        ties.append(tie)
     return ties
-
-
-_OPERATORS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b,
-              ast.Mult: lambda a, b: a * b, ast.Div: lambda a, b: a / b}
-
-
-def _disallowed(node: ast.AST) -> str | None:
-    if isinstance(node, ast.BinOp):
-        return None if type(node.op) in _OPERATORS else f"the operator {type(node.op).__name__}"
-    if isinstance(node, ast.UnaryOp):
-        return None if isinstance(node.op, (ast.USub, ast.UAdd)) else "that unary operator"
-    if isinstance(node, ast.Constant):
-        ok = isinstance(node.value, (int, float)) and not isinstance(node.value, bool)
-        return None if ok else f"the constant {node.value!r}"
-    if isinstance(node, ast.Attribute):
-        key = f"{node.value.id}.{node.attr}" if isinstance(node.value, ast.Name) else None
-        return None if key and key_kind(key) else f"{ast.unparse(node)!r} is not a design key"
-    if isinstance(node, ast.Name):
-        return None            # the section of a key; bare names are caught by the caller
-    if isinstance(node, (ast.operator, ast.unaryop, ast.Load)):
-        return None
-    return f"{ast.unparse(node)!r} is not allowed" if hasattr(node, "lineno") else "not allowed"
-
-
-def _references(node: ast.AST) -> list[str]:
-    """The design keys an expression uses."""
-    return [f"{n.value.id}.{n.attr}" for n in ast.walk(node)
-            if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)]
-
-
-def _evaluate(node: ast.AST, values: dict[str, Any]) -> Any:
-    if isinstance(node, ast.BinOp):
-        return _OPERATORS[type(node.op)](_evaluate(node.left, values),
-                                         _evaluate(node.right, values))
-    if isinstance(node, ast.UnaryOp):
-        value = _evaluate(node.operand, values)
-        return -value if isinstance(node.op, ast.USub) else value
-    if isinstance(node, ast.Constant):
-        return node.value
-    return values[f"{node.value.id}.{node.attr}"]
-
-
-def _tie_value(tie: Tie, values: dict[str, Any]) -> Any:
-    """The tied value for one design; a count takes whole results only (as int)."""
-    try:
-        value = tie.evaluate(values)
-    except ZeroDivisionError:
-        return float("nan")
-    if key_kind(tie.key) == "count" and isinstance(value, float) and value.is_integer():
-        return int(value)
-    return value
 
 
 def _base_values(base: Design) -> dict[str, Any]:
@@ -383,7 +312,7 @@ def _base_values(base: Design) -> dict[str, Any]:
 def _choice(data: dict[str, Any], name: str, path: Path) -> Any:
     value = data.get(name)
     if name == "batch" and value is not None:
-        return _whole("batch", value, 1, path, "top level")
+        return _whole("batch", value, 1, path)
     if name == "maps" and value is not None:
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
             raise _fail(path, f"maps = {_shown(value)}: must be a list of figure names")
@@ -444,7 +373,7 @@ def load_sweep(path: str | Path) -> SweepPlan:
         raise _fail(path, f"{count:,} designs: more than {MAX_DESIGNS:,}; split the sweep")
     base_values = _base_values(base)
     for tie in ties:
-        for ref in _references(tie.tree.body):
+        for ref in tie.references:
             if ref not in keys and base_values.get(ref) is None:
                 raise _fail(path, f"[tie] {tie.key} = {tie.expression!r}: {ref} has no value "
                                   "in the base design and is not varied")
@@ -459,7 +388,7 @@ def load_sweep(path: str | Path) -> SweepPlan:
             point.update(zip(axis.keys, axis.steps[k]))
         values = base_values | point
         for tie in ties:
-            point[tie.key] = _tie_value(tie, values)
+            point[tie.key] = tie.value(values)
         points.append(point)
         steps.append(tuple(cell) + ((k,) * len(sample)))
     return SweepPlan(path=path, name=path.stem, base=base, base_label=base_label,

@@ -8,7 +8,8 @@ only those (``--resume`` runs them again) and the rows come back in a steady str
 
 A worker process that dies (a crash in a native library) takes its task with it; the designs
 of the tasks it took down are run again, alone and one at a time, and a design that kills a
-worker on its own becomes a ``failed`` row. A local pool broken that way is replaced; the sweep goes on.
+worker on its own becomes a ``failed`` row. A local pool broken that way is replaced; the
+sweep goes on.
 """
 
 from __future__ import annotations

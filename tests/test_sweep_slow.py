@@ -69,6 +69,16 @@ batch = 1
 """
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # A zombie (exited, not reaped by its adopter yet) is gone for our purpose.
+    stat = Path(f"/proc/{pid}/stat")
+    return stat.exists() and stat.read_text().split(")")[-1].split()[0] != "Z"
+
+
 def _rows(path: Path) -> list[dict[str, str]]:
     try:
         return list(csv.DictReader(io.StringIO(path.read_text())))
@@ -84,15 +94,29 @@ def test_killed_sweep_resumes_with_every_design_once(tmp_path):
                                 str(sweep_file), "--out", str(out), "--workers", "1"],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                start_new_session=True)
+    children = Path(f"/proc/{process.pid}/task/{process.pid}/children")
     try:
         deadline = time.monotonic() + 120
         while len(_rows(out / "results.csv")) < 8 and process.poll() is None:
             assert time.monotonic() < deadline, "the sweep wrote no rows in 120 s"
             time.sleep(0.05)
-        os.killpg(process.pid, signal.SIGKILL)        # the sweep and its worker process
+        workers = [int(pid) for pid in children.read_text().split()]
+        os.kill(process.pid, signal.SIGKILL)          # the sweep's process only, as kill -9
     finally:
         process.wait(timeout=60)
     assert process.returncode == -signal.SIGKILL
+    # Its worker dies with it (no orphan computing on, or holding the folder's lock).
+    assert workers
+    deadline = time.monotonic() + 10
+    try:
+        while any(_alive(pid) for pid in workers):
+            assert time.monotonic() < deadline, f"worker processes {workers} outlived the sweep"
+            time.sleep(0.05)
+    finally:
+        try:
+            os.killpg(process.pid, signal.SIGKILL)    # whatever is left of its group
+        except ProcessLookupError:
+            pass
     before = _rows(out / "results.csv")
     assert 8 <= len(before) < 30, "killed halfway"
     done = run_cli("sweep", sweep_file, "--out", out, "--workers", "2", "--resume")
