@@ -3,7 +3,7 @@
 A sweep file::
 
     base = "reference"              # a preset name, or a design file (relative to this file)
-    stages = ["solve", "analyze"]   # and/or "check", "build"; "solve" always runs
+    stages = ["solve", "analyze"]   # and/or "check", "build" (implies all); "solve" always runs
     maps = ["exact_backlash_min_um"]  # optional: the figures sweep.html maps in colour
     batch = 4                       # optional: designs per task (default: adapts to the speed)
 
@@ -53,9 +53,9 @@ import numpy as np
 
 from strainwave.profiles.keys import KEYS, SECTIONS
 
-from .sweep_ties import Tie, TieError, parse_tie
 from .design import (PRESET_NAMES, Design, DesignFileError, check_value, design_from_mapping,
                      design_to_mapping, load_design, preset_design, read_toml)
+from .sweep_ties import Tie, TieError, parse_tie
 
 __all__ = ["SweepFileError", "Axis", "SweepPlan", "STAGES", "MAX_DESIGNS",
            "load_sweep", "nested", "key_kind"]
@@ -190,6 +190,8 @@ def _stages(data: dict[str, Any], path: Path) -> tuple[str, ...]:
             or not all(isinstance(s, str) and s in STAGES for s in stages):
         raise _fail(path, f"stages = {_shown(stages)}: must be a non-empty list of "
                           f"{list(STAGES)}")
+    if "build" in stages:        # a build analyses and checks: its rows carry those figures
+        return STAGES
     return tuple(s for s in STAGES if s in stages or s == "solve")
 
 

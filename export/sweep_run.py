@@ -106,7 +106,10 @@ def _batch_size(plan: SweepPlan, spent: float, count: int, left: int, slots: int
 
 
 def _died(tasks: list, err: BaseException) -> list[dict[str, Any]]:
-    reason = f"the worker process died while evaluating it ({type(err).__name__}: {err})"
+    """Failed rows for tasks whose worker, not their evaluation, failed."""
+    what = ("the worker process died while evaluating it" if isinstance(err, BrokenProcessPool)
+            else "its task failed outside the evaluation")
+    reason = f"{what} ({type(err).__name__}: {err})"
     return [{"design": index, "status": "failed", "reason": " ".join(reason.split()),
              "seconds": None} for index, _ in tasks]
 

@@ -154,3 +154,28 @@ def test_parquet_holds_the_csv_rows(reference):
                 float(want["exact_backlash_min_um"]), rel=1e-9)
             assert got["teeth_in_mesh"] == int(want["teeth_in_mesh"])
         assert got["gear.module"] == float(want["gear.module"])
+
+
+def test_build_stage_writes_each_design_folder(tmp_path):
+    """Two designs built by two workers: the reference gear (36 WG angles in its check) and
+    one the solver refuses; the rows carry figures and the folder, never a CAD shape."""
+    text = """
+stages = ["build"]
+[fixed]
+"check.angles" = 36
+[grid]
+"wave_generator.deformation_coefficient" = [1.0, 0.95]
+"""
+    _, out, done = sweep_into(tmp_path, text, "--workers", "2")
+    rows = _rows(out / "results.csv")
+    assert [r["status"] for r in rows] == ["ok", "refused"]
+    ok, refused = rows
+    assert ok["folder"] == "designs/00001" and refused["folder"] == ""
+    assert ok["interference"] == "False" and float(ok["min_clearance_um"]) < 0.5
+    assert int(ok["teeth_in_mesh"]) == 21
+    folder = out / "designs" / "00001"
+    assert {"report.json", "report.html", "flexspline.step", "circular_spline.stl",
+            "interference.csv"} <= {p.name for p in folder.iterdir()}
+    assert not (out / "designs" / "00002").exists()
+    assert "not dual conjugate" in refused["reason"]
+    assert "designs/" in (out / "sweep.html").read_text()
