@@ -179,3 +179,37 @@ stages = ["build"]
     assert not (out / "designs" / "00002").exists()
     assert "not dual conjugate" in refused["reason"]
     assert "designs/" in (out / "sweep.html").read_text()
+
+
+def test_interrupted_sweep_exits_130_and_keeps_its_rows(tmp_path):
+    """SIGTERM (a CI timeout; Ctrl-C alike) ends the sweep and its workers; the rows done stay
+    in results.csv for --resume."""
+    sweep_file = tmp_path / "stopped.toml"
+    sweep_file.write_text(KILLED, encoding="utf-8")
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "strainwave.export.cli", "sweep",
+                                str(sweep_file), "--out", str(out), "--workers", "2"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    children = Path(f"/proc/{process.pid}/task/{process.pid}/children")
+    try:
+        deadline = time.monotonic() + 120
+        while len(_rows(out / "results.csv")) < 4 and process.poll() is None:
+            assert time.monotonic() < deadline, "the sweep wrote no rows in 120 s"
+            time.sleep(0.05)
+        workers = [int(pid) for pid in children.read_text().split()]
+        process.send_signal(signal.SIGTERM)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        try:
+            os.killpg(process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    assert process.returncode == 130, stderr
+    kept = _rows(out / "results.csv")
+    assert 4 <= len(kept) < 30
+    assert f"interrupted; {len(kept)} of 30 designs are in" in stderr
+    assert "run again with --resume" in stderr and "Traceback" not in stderr
+    assert workers and not any(_alive(pid) for pid in workers)
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")
+                and p.name != ".sweep.lock"]
