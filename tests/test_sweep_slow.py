@@ -17,6 +17,7 @@ import signal
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -86,37 +87,45 @@ def _rows(path: Path) -> list[dict[str, str]]:
         return []
 
 
-def test_killed_sweep_resumes_with_every_design_once(tmp_path):
+@contextmanager
+def _running_sweep(tmp_path: Path, workers: int, rows: int):
+    """The KILLED sweep as a process of its own, once ``rows`` rows are in its results.csv:
+    yields (process, its worker pids, out folder); whatever is left of its process group is
+    killed at the end."""
     sweep_file = tmp_path / "killed.toml"
     sweep_file.write_text(KILLED, encoding="utf-8")
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, "-m", "strainwave.export.cli", "sweep",
-                                str(sweep_file), "--out", str(out), "--workers", "1"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                str(sweep_file), "--out", str(out), "--workers", str(workers)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                start_new_session=True)
     children = Path(f"/proc/{process.pid}/task/{process.pid}/children")
     try:
         deadline = time.monotonic() + 120
-        while len(_rows(out / "results.csv")) < 8 and process.poll() is None:
+        while len(_rows(out / "results.csv")) < rows and process.poll() is None:
             assert time.monotonic() < deadline, "the sweep wrote no rows in 120 s"
             time.sleep(0.05)
-        workers = [int(pid) for pid in children.read_text().split()]
-        os.kill(process.pid, signal.SIGKILL)          # the sweep's process only, as kill -9
+        yield process, [int(pid) for pid in children.read_text().split()], out
     finally:
+        try:
+            os.killpg(process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        process.communicate(timeout=60)
+
+
+def test_killed_sweep_resumes_with_every_design_once(tmp_path):
+    with _running_sweep(tmp_path, 1, 8) as (process, workers, out):
+        os.kill(process.pid, signal.SIGKILL)          # the sweep's process only, as kill -9
         process.wait(timeout=60)
-    assert process.returncode == -signal.SIGKILL
-    # Its worker dies with it (no orphan computing on, or holding the folder's lock).
-    assert workers
-    deadline = time.monotonic() + 10
-    try:
+        assert process.returncode == -signal.SIGKILL
+        # Its worker dies with it (no orphan computing on, or holding the folder's lock).
+        assert workers
+        deadline = time.monotonic() + 10
         while any(_alive(pid) for pid in workers):
             assert time.monotonic() < deadline, f"worker processes {workers} outlived the sweep"
             time.sleep(0.05)
-    finally:
-        try:
-            os.killpg(process.pid, signal.SIGKILL)    # whatever is left of its group
-        except ProcessLookupError:
-            pass
+    sweep_file = tmp_path / "killed.toml"
     before = _rows(out / "results.csv")
     assert 8 <= len(before) < 30, "killed halfway"
     done = run_cli("sweep", sweep_file, "--out", out, "--workers", "2", "--resume")
@@ -184,27 +193,9 @@ stages = ["build"]
 def test_interrupted_sweep_exits_130_and_keeps_its_rows(tmp_path):
     """SIGTERM (a CI timeout; Ctrl-C alike) ends the sweep and its workers; the rows done stay
     in results.csv for --resume."""
-    sweep_file = tmp_path / "stopped.toml"
-    sweep_file.write_text(KILLED, encoding="utf-8")
-    out = tmp_path / "out"
-    process = subprocess.Popen([sys.executable, "-m", "strainwave.export.cli", "sweep",
-                                str(sweep_file), "--out", str(out), "--workers", "2"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)
-    children = Path(f"/proc/{process.pid}/task/{process.pid}/children")
-    try:
-        deadline = time.monotonic() + 120
-        while len(_rows(out / "results.csv")) < 4 and process.poll() is None:
-            assert time.monotonic() < deadline, "the sweep wrote no rows in 120 s"
-            time.sleep(0.05)
-        workers = [int(pid) for pid in children.read_text().split()]
+    with _running_sweep(tmp_path, 2, 4) as (process, workers, out):
         process.send_signal(signal.SIGTERM)
         _, stderr = process.communicate(timeout=60)
-    finally:
-        try:
-            os.killpg(process.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
     assert process.returncode == 130, stderr
     kept = _rows(out / "results.csv")
     assert 4 <= len(kept) < 30
