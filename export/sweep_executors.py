@@ -99,10 +99,12 @@ class Workers:
     def stop_now(self) -> None:
         """End the work at once (an interrupted sweep): pending tasks are cancelled and the
         local worker processes terminated; what they were doing is lost."""
-        self.executor.shutdown(wait=False, cancel_futures=True)
         if self.local:
+            self.executor.shutdown(wait=False, cancel_futures=True)
             for child in multiprocessing.active_children():
                 child.terminate()
+        else:
+            self.executor.shutdown(wait=False)      # Dask's executor cancels what is out
 
 
 def _local_pool(workers: int) -> ProcessPoolExecutor:

@@ -88,15 +88,15 @@ def _rows(path: Path) -> list[dict[str, str]]:
 
 
 @contextmanager
-def _running_sweep(tmp_path: Path, workers: int, rows: int):
-    """The KILLED sweep as a process of its own, once ``rows`` rows are in its results.csv:
-    yields (process, its worker pids, out folder); whatever is left of its process group is
-    killed at the end."""
+def _running_sweep(tmp_path: Path, rows: int, *args: str):
+    """The KILLED sweep as a process of its own (with ``args``), once ``rows`` rows are in
+    its results.csv: yields (process, its worker pids, out folder); whatever is left of its
+    process group is killed at the end."""
     sweep_file = tmp_path / "killed.toml"
     sweep_file.write_text(KILLED, encoding="utf-8")
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, "-m", "strainwave.export.cli", "sweep",
-                                str(sweep_file), "--out", str(out), "--workers", str(workers)],
+                                str(sweep_file), "--out", str(out), *args],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                start_new_session=True)
     children = Path(f"/proc/{process.pid}/task/{process.pid}/children")
@@ -115,7 +115,7 @@ def _running_sweep(tmp_path: Path, workers: int, rows: int):
 
 
 def test_killed_sweep_resumes_with_every_design_once(tmp_path):
-    with _running_sweep(tmp_path, 1, 8) as (process, workers, out):
+    with _running_sweep(tmp_path, 8, "--workers", "1") as (process, workers, out):
         os.kill(process.pid, signal.SIGKILL)          # the sweep's process only, as kill -9
         process.wait(timeout=60)
         assert process.returncode == -signal.SIGKILL
@@ -193,7 +193,7 @@ stages = ["build"]
 def test_interrupted_sweep_exits_130_and_keeps_its_rows(tmp_path):
     """SIGTERM (a CI timeout; Ctrl-C alike) ends the sweep and its workers; the rows done stay
     in results.csv for --resume."""
-    with _running_sweep(tmp_path, 2, 4) as (process, workers, out):
+    with _running_sweep(tmp_path, 4, "--workers", "2") as (process, workers, out):
         process.send_signal(signal.SIGTERM)
         _, stderr = process.communicate(timeout=60)
     assert process.returncode == 130, stderr
@@ -204,3 +204,18 @@ def test_interrupted_sweep_exits_130_and_keeps_its_rows(tmp_path):
     assert workers and not any(_alive(pid) for pid in workers)
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")
                 and p.name != ".sweep.lock"]
+
+
+def test_interrupted_dask_sweep_exits_130(tmp_path):
+    _needs("distributed", "distributed")
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        with _running_sweep(tmp_path, 4, "--scheduler", cluster.scheduler_address) \
+                as (process, _, out):
+            process.send_signal(signal.SIGTERM)
+            _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert "run again with --resume" in stderr and "Traceback" not in stderr
+    assert 4 <= len(_rows(out / "results.csv")) < 30
