@@ -219,3 +219,27 @@ def test_interrupted_dask_sweep_exits_130(tmp_path):
     assert process.returncode == 130, stderr
     assert "run again with --resume" in stderr and "Traceback" not in stderr
     assert 4 <= len(_rows(out / "results.csv")) < 30
+
+
+def test_a_dask_worker_that_dies_fails_its_design_only(tmp_path):
+    _needs("distributed", "distributed")
+    from distributed import LocalCluster
+    from test_sweep_run import dying
+
+    from strainwave.export.sweep_eval import figure_columns
+    from strainwave.export.sweep_executors import open_workers
+    from strainwave.export.sweep_file import load_sweep
+    from strainwave.export.sweep_results import SweepResults
+    from strainwave.export.sweep_run import run_sweep
+
+    (tmp_path / "grid.toml").write_text(GRID.replace('["solve", "analyze"]', '["solve"]'))
+    plan = load_sweep(tmp_path / "grid.toml")
+    results = SweepResults(plan.varied_keys, figure_columns(plan.stages))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        with open_workers(None, cluster.scheduler_address) as workers:
+            run_sweep(plan, results, tmp_path, workers, stream=io.StringIO(), figures=dying)
+    failed = [r for r in results.rows.values() if r["status"] == "failed"]
+    assert [r["design"] for r in failed] == [3]
+    assert "its task failed outside the evaluation (KilledWorker" in failed[0]["reason"]
+    assert [r["status"] for r in results.rows.values()].count("ok") == 3
