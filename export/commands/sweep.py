@@ -34,7 +34,7 @@ _FILES = {"results.csv": "one row per design: varied keys, status, reason, figur
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("sweep", type=Path, help="sweep TOML file")
+    parser.add_argument("sweep", type=Path, metavar="SWEEP.toml", help="the sweep file")
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="output folder (default: out/sweeps/<sweep file name>/)")
     parser.add_argument("--workers", type=int, metavar="N",
