@@ -36,8 +36,9 @@ import numpy as np
 from strainwave.profiles import PRINCIPLES, DesignError, solve
 from strainwave.profiles.analysis import FlankCurve, backlash, teeth_in_depth
 from strainwave.profiles.fitting import sample_cs_flank
-from strainwave.profiles.swept import classify_pieces, fit_active_flank
+from strainwave.profiles.swept import CSToothSpan, classify_pieces, fit_active_flank
 
+from .analysis_report import cs_tooth_span
 from .design import Design, DesignFileError, design_from_mapping
 from .sweep_file import nested
 
@@ -54,8 +55,10 @@ FIGURES: dict[str, dict[str, str]] = {
             (f"{p}_backlash_min_um", f"smallest normal backlash of the teeth in mesh, CS of the "
                                      f"{p} principle on {p} kinematics"),
             (f"{p}_backlash_max_um", f"largest normal backlash, the same teeth and CS"),
-            (f"{p}_undercut_ced1_um", f"deepest CED-1 CTP point inside the swept region, {p}"),
-            (f"{p}_undercut_ced2_um", f"deepest CED-2 CTP point inside the swept region, {p}"))},
+            (f"{p}_undercut_ced1_um", f"deepest CED-1 CTP point inside the swept region, {p}, "
+                                      "within the CS tooth's radial span"),
+            (f"{p}_undercut_ced2_um", f"deepest CED-2 CTP point inside the swept region, {p}, "
+                                      "within the CS tooth's radial span"))},
     "check": {"interference": "True when an overlap is deeper than check.tolerance",
               "min_clearance_um": "smallest FS/CS clearance over the WG angles of the check "
                                   "(< 0: overlap depth)"},
@@ -100,8 +103,10 @@ def _fit(results: dict[str, Any], principles: tuple[str, ...]) -> dict[str, Any]
     return fits
 
 
-def _analysis_figures(results: dict[str, Any], fits: dict[str, Any]) -> dict[str, Any]:
+def _analysis_figures(design: Design, results: dict[str, Any],
+                      fits: dict[str, Any]) -> dict[str, Any]:
     curves = {p: FlankCurve(sample_cs_flank(fit.flank)) for p, fit in fits.items()}
+    tip, root = cs_tooth_span(design)
     exact = results["exact"]
     teeth = teeth_in_depth(exact.model, exact.profile, curves["exact"].tip_radius)
     figures: dict[str, Any] = {"teeth_in_mesh": teeth}
@@ -109,9 +114,13 @@ def _analysis_figures(results: dict[str, Any], fits: dict[str, Any]) -> dict[str
         normal = backlash(results[p].model, results[p].profile, curves[p], teeth).normal
         figures[f"{p}_backlash_min_um"] = float(normal.min() * 1e3)
         figures[f"{p}_backlash_max_um"] = float(normal.max() * 1e3)
-        classes = classify_pieces(results[p], fits[p].boundary)
+        # Judged within the CS tooth's radial span, as `strainwave analyze` judges them.
+        span = CSToothSpan(float(np.hypot(*fits[p].flank.tip_point)) if tip is None else tip,
+                           root)
+        classes = classify_pieces(results[p], fits[p].boundary, span)
         for d in (1, 2):
-            depths = [c.max_depth_um for c in classes if c.domain == f"CED-{d}"]
+            depths = [c.max_depth_um for c in classes
+                      if c.domain == f"CED-{d}" and math.isfinite(c.max_depth_um)]   # in span
             figures[f"{p}_undercut_ced{d}_um"] = max(depths) if depths else None
     return figures
 
@@ -168,7 +177,7 @@ def design_figures(design: Design, stages: tuple[str, ...], build_folder: Path |
     if "analyze" in stages or "check" in stages:
         fits = _fit(results, PRINCIPLES if "analyze" in stages else ("exact",))
         if "analyze" in stages:
-            figures |= _analysis_figures(results, fits)
+            figures |= _analysis_figures(design, results, fits)
         if "check" in stages and "build" not in stages:
             figures |= _clearance_figures(clearance_sweep(design, fits["exact"], results),
                                           design.check.tolerance)

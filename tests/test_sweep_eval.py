@@ -12,18 +12,20 @@ import math
 import numpy as np
 import pytest
 
+from strainwave.export.analysis_report import analyze_design
 from strainwave.export.design import preset_design
 from strainwave.export.sweep_eval import design_figures, evaluate_design
 from strainwave.profiles import REFERENCE_GEAR, solve
-from strainwave.profiles.analysis import analyze
 from strainwave.profiles.circle_crossings import flank_circle_crossing
 from strainwave.profiles.deformation import to_cs_frame
 
 
 def test_lean_figures_are_the_analysis_figures():
+    """Against `strainwave analyze`'s analysis of the design (which also computes the
+    trajectories and the mixed backlash tables the sweep skips)."""
     base = preset_design("reference")
     figures = design_figures(base, ("solve", "analyze"))
-    full = analyze(base.gear, base.solver)
+    full = analyze_design(base)
     assert figures["teeth_in_mesh"] == full.teeth == 21
     for p in ("exact", "approximate"):
         normal = full.backlash[p, p].normal * 1e3
@@ -32,7 +34,8 @@ def test_lean_figures_are_the_analysis_figures():
         for d, domain in enumerate(full.results[p].domains, start=1):
             phi1 = np.concatenate([piece.phi1 for piece in domain.pieces])
             assert figures[f"{p}_ced{d}_span_deg"] == math.degrees(phi1.max() - phi1.min())
-            depths = [c.max_depth_um for c in full.classes[p] if c.domain == f"CED-{d}"]
+            depths = [c.max_depth_um for c in full.classes[p]
+                      if c.domain == f"CED-{d}" and c.status != "off span"]
             assert figures[f"{p}_undercut_ced{d}_um"] == max(depths)
     # The README's figures of the reference gear, to its printed digits.
     assert round(figures["exact_backlash_min_um"], 3) == -0.059
