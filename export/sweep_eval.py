@@ -15,8 +15,8 @@ cross-check, plots, CSV and JSON. Those figures are computed by the same functio
 ``check`` runs the 2D clearance sweep of ``strainwave check`` (the design's ``[check]``
 angles, principle and tolerance) against the CS section as built: the verdict and the smallest
 clearance come from it; the 3D volume cross-check on the part meshes needs the solids and is
-left to ``build``. ``build`` writes the design's whole folder (``strainwave build``) and takes
-its interference figures from that build.
+left to ``build``. ``build`` writes the design's whole folder (``strainwave build``, which
+solves and analyses the design once, with everything) and takes every figure from that build.
 
 Status of a row: ``ok``; ``refused`` when the loader refuses the design or the design cannot
 be solved, fitted or built (the reasons ``strainwave build`` gives with exit code 2);
@@ -105,24 +105,39 @@ def _fit(results: dict[str, Any], principles: tuple[str, ...]) -> dict[str, Any]
 
 def _analysis_figures(design: Design, results: dict[str, Any],
                       fits: dict[str, Any]) -> dict[str, Any]:
+    """The analysis figures from the solutions and their active-flank fits."""
     curves = {p: FlankCurve(sample_cs_flank(fit.flank)) for p, fit in fits.items()}
     tip, root = cs_tooth_span(design)
     exact = results["exact"]
     teeth = teeth_in_depth(exact.model, exact.profile, curves["exact"].tip_radius)
-    figures: dict[str, Any] = {"teeth_in_mesh": teeth}
+    normals, classes = {}, {}
     for p in PRINCIPLES:
-        normal = backlash(results[p].model, results[p].profile, curves[p], teeth).normal
-        figures[f"{p}_backlash_min_um"] = float(normal.min() * 1e3)
-        figures[f"{p}_backlash_max_um"] = float(normal.max() * 1e3)
+        normals[p] = backlash(results[p].model, results[p].profile, curves[p], teeth).normal
         # Judged within the CS tooth's radial span, as `strainwave analyze` judges them.
         span = CSToothSpan(float(np.hypot(*fits[p].flank.tip_point)) if tip is None else tip,
                            root)
-        classes = classify_pieces(results[p], fits[p].boundary, span)
+        classes[p] = classify_pieces(results[p], fits[p].boundary, span)
+    return _meshing_figures(teeth, normals, classes)
+
+
+def _meshing_figures(teeth: int, normals: dict[str, np.ndarray],
+                     classes: dict[str, list]) -> dict[str, Any]:
+    """teeth in mesh, the backlash range (um) of each principle's CS on its own kinematics
+    and the deepest undercut point of each domain in the CS tooth's span (um)."""
+    figures: dict[str, Any] = {"teeth_in_mesh": teeth}
+    for p in PRINCIPLES:
+        figures[f"{p}_backlash_min_um"] = float(normals[p].min() * 1e3)
+        figures[f"{p}_backlash_max_um"] = float(normals[p].max() * 1e3)
         for d in (1, 2):
-            depths = [c.max_depth_um for c in classes
+            depths = [c.max_depth_um for c in classes[p]
                       if c.domain == f"CED-{d}" and math.isfinite(c.max_depth_um)]   # in span
             figures[f"{p}_undercut_ced{d}_um"] = max(depths) if depths else None
     return figures
+
+
+def _solve_figures(results: dict[str, Any]) -> dict[str, Any]:
+    return {f"{p}_ced{d}_span_deg": _span_deg(domain) for p in PRINCIPLES
+            for d, domain in enumerate(results[p].domains, start=1)}
 
 
 def _clearance_figures(min_clearance: np.ndarray, tolerance: float) -> dict[str, Any]:
@@ -152,7 +167,8 @@ def clearance_sweep(design: Design, exact_fit, results: dict[str, Any]) -> np.nd
 
 
 def _build(design: Design, folder: Path) -> Any:
-    """``strainwave build`` of the design into ``folder`` (atomic); its interference report."""
+    """``strainwave build`` of the design into ``folder`` (atomic); its BuildResult (the
+    caller keeps figures only: the parts are CAD shapes)."""
     from .pipeline import build_design, write_build_log
     from .progress import Progress
     from .staging import staged_folder
@@ -161,30 +177,42 @@ def _build(design: Design, folder: Path) -> Any:
     with staged_folder(folder) as staging:
         result = build_design(design, staging, progress)
         write_build_log(progress.stages, progress.elapsed, staging / "build.log")
-    return result.interference
+    return result
 
 
 def design_figures(design: Design, stages: tuple[str, ...], build_folder: Path | None = None,
                    figures: dict[str, Any] | None = None) -> dict[str, Any]:
     """The figures of ``stages`` for one validated design, filled into ``figures`` stage by
     stage (so that a design refused by the fit keeps its CED spans). Raises DesignError when
-    the design cannot be solved, fitted or built."""
+    the design cannot be solved, fitted or built.
+
+    With "build", the design is first solved and fitted here, which refuses it as
+    ``strainwave build`` does before it loads the CAD kernel (the build itself does not check
+    conjugation), then built; the figures come from what the build found.
+    """
     figures = {} if figures is None else figures
+    if "build" in stages and build_folder is not None:
+        results = _solve_all(design)
+        figures |= _solve_figures(results)
+        _fit(results, PRINCIPLES)
+        built = _build(design, build_folder)
+        analysis = built.analysis
+        figures |= _solve_figures(analysis.results)
+        figures |= _meshing_figures(analysis.teeth, {p: analysis.backlash[p, p].normal
+                                                     for p in PRINCIPLES}, analysis.classes)
+        figures |= _clearance_figures(built.interference.sweep.min_clearance,
+                                      built.interference.tolerance)
+        figures["folder"] = f"{build_folder.parent.name}/{build_folder.name}"
+        return figures
     results = _solve_all(design)
-    for p in PRINCIPLES:
-        for d, domain in enumerate(results[p].domains, start=1):
-            figures[f"{p}_ced{d}_span_deg"] = _span_deg(domain)
+    figures |= _solve_figures(results)
     if "analyze" in stages or "check" in stages:
         fits = _fit(results, PRINCIPLES if "analyze" in stages else ("exact",))
         if "analyze" in stages:
             figures |= _analysis_figures(design, results, fits)
-        if "check" in stages and "build" not in stages:
+        if "check" in stages:
             figures |= _clearance_figures(clearance_sweep(design, fits["exact"], results),
                                           design.check.tolerance)
-    if "build" in stages and build_folder is not None:
-        report = _build(design, build_folder)
-        figures |= _clearance_figures(report.sweep.min_clearance, report.tolerance)
-        figures["folder"] = f"{build_folder.parent.name}/{build_folder.name}"
     return figures
 
 
