@@ -60,7 +60,8 @@ class SweepProgress:
         rate = now / elapsed if elapsed > 0 else 0.0
         left = (self.total - done) / rate if rate > 0 else math.inf
         filled = _BAR * done // max(self.total, 1)
-        eta = f"{left:.0f} s left" if math.isfinite(left) else "time left unknown"
+        eta = ("0 s left" if done >= self.total else f"{left:.0f} s left"
+               if math.isfinite(left) else "time left unknown")
         return (f"strainwave sweep [{'#' * filled}{'.' * (_BAR - filled)}] {done}/{self.total} "
                 f"done, {refused} refused, {failed} failed, {rate:.2f} designs/s, {eta}")
 
