@@ -69,8 +69,7 @@ _FIGURES = (("ced.png", "Conjugate existent domains CED-1 and CED-2, both princi
 
 @dataclass
 class BuildResult:
-    """What a build wrote and found: the report data, its checks, the parts, the interference
-    check and the meshing analysis."""
+    """What a build wrote and found: the report data, its checks and the parts."""
 
     report: dict[str, Any]
     checks: list[Check]
@@ -78,7 +77,6 @@ class BuildResult:
     parts: Any
     interference: Any
     stage_seconds: list[tuple[str, float]] = field(default_factory=list)
-    analysis: Any = None
 
     @property
     def failed(self) -> list[Check]:
@@ -269,8 +267,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
         page = render_html(report, images, links, f"strainwave: {design.name}")
         (folder / "report.html").write_text(page, encoding="utf-8")
     return BuildResult(report=report, checks=checks, files=[f["name"] for f in report["files"]],
-                       parts=parts, interference=check, stage_seconds=list(progress.stages),
-                       analysis=analysis)
+                       parts=parts, interference=check, stage_seconds=list(progress.stages))
 
 
 def _file_order(name: str) -> int:

@@ -13,10 +13,12 @@ cross-check, plots, CSV and JSON. Those figures are computed by the same functio
 (tests/test_sweep_eval.py compares them).
 
 ``check`` runs the 2D clearance sweep of ``strainwave check`` (the design's ``[check]``
-angles, principle and tolerance) against the CS section as built: the verdict and the smallest
-clearance come from it; the 3D volume cross-check on the part meshes needs the solids and is
-left to ``build``. ``build`` writes the design's whole folder (``strainwave build``, which
-solves and analyses the design once, with everything) and takes every figure from that build.
+angles, principle and tolerance) against the CS section as built (the parts' layout from the
+exact fit): the verdict and the smallest clearance come from it; the 3D volume cross-check on
+the part meshes needs the solids and is left to ``build``. ``build`` solves and fits as the
+build does (:func:`~strainwave.export.pipeline.prepare_build`), takes the analysis figures
+from those fits, and hands them to the build, which writes the design's whole folder and
+gives the interference figures.
 
 Status of a row: ``ok``; ``refused`` when the loader refuses the design or the design cannot
 be solved, fitted or built (the reasons ``strainwave build`` gives with exit code 2);
@@ -27,6 +29,7 @@ from __future__ import annotations
 
 import io
 import math
+import multiprocessing
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -34,9 +37,9 @@ from typing import Any, Callable
 import numpy as np
 
 from strainwave.profiles import PRINCIPLES, DesignError, solve
-from strainwave.profiles.analysis import FlankCurve, backlash, teeth_in_depth
-from strainwave.profiles.fitting import sample_cs_flank
-from strainwave.profiles.swept import CSToothSpan, classify_pieces, fit_active_flank
+from strainwave.profiles.analysis import backlash, teeth_in_depth
+from strainwave.profiles.flank import fit_active_flank
+from strainwave.profiles.swept import CSToothSpan, classify_pieces
 
 from .analysis_report import cs_tooth_span
 from .design import Design, DesignFileError, design_from_mapping
@@ -106,7 +109,7 @@ def _fit(results: dict[str, Any], principles: tuple[str, ...]) -> dict[str, Any]
 def _analysis_figures(design: Design, results: dict[str, Any],
                       fits: dict[str, Any]) -> dict[str, Any]:
     """The analysis figures from the solutions and their active-flank fits."""
-    curves = {p: FlankCurve(sample_cs_flank(fit.flank)) for p, fit in fits.items()}
+    curves = {p: fit.curve for p, fit in fits.items()}
     tip, root = cs_tooth_span(design)
     exact = results["exact"]
     teeth = teeth_in_depth(exact.model, exact.profile, curves["exact"].tip_radius)
@@ -145,39 +148,36 @@ def _clearance_figures(min_clearance: np.ndarray, tolerance: float) -> dict[str,
     return {"interference": bool(smallest < -tolerance), "min_clearance_um": smallest * 1e3}
 
 
-def clearance_sweep(design: Design, exact_fit, results: dict[str, Any]) -> np.ndarray:
+def clearance_sweep(design: Design, exact_fit) -> np.ndarray:
     """The smallest clearance (mm) at each WG angle of the design's check: the 2D sweep of
-    ``strainwave check`` against the CS section as built (the exact principle's active
-    flank, moved by ``circular_spline.flank_offset``). The one adapter to the interference
-    module of today (``cad/interference.py``)."""
-    from strainwave.cad.interference import (cs_local_geometry, fs_tooth_outline,
-                                             space_polyline, sweep_2d)
-    from strainwave.cad.outline import circular_spline_outline
+    ``strainwave check`` against the CS section as built (the layout of the parts from the
+    exact principle's active-flank fit: flank offset, CS radii)."""
+    from strainwave.cad.check import CheckSettings, interference_sweep
+    from strainwave.cad.layout import drive_layout
 
-    gear = design.gear
-    fs_dims = design.flexspline.resolve(gear)
-    cs_dims = design.circular_spline.resolve(gear, fs_dims)
-    flank = exact_fit.flank.offset(design.circular_spline.flank_offset)
-    outline = circular_spline_outline(gear, flank, cs_dims)
-    space = space_polyline(outline.flank, outline.root_radius)
-    cs = cs_local_geometry(space, gear.circular_spline_teeth, cs_dims.outer_diameter / 2)
-    angles = np.linspace(0.0, 2 * math.pi, design.check.angles, endpoint=False)
-    model = results[design.check.principle].model
-    return sweep_2d(model, fs_tooth_outline(gear), cs, angles).min_clearance
+    layout = drive_layout(design.gear, exact_fit, design.flexspline, design.circular_spline)
+    settings = CheckSettings.of(design.check, design.export)
+    return interference_sweep(layout, settings).min_clearance
 
 
-def _build(design: Design, folder: Path) -> Any:
-    """``strainwave build`` of the design into ``folder`` (atomic); its BuildResult (the
-    caller keeps figures only: the parts are CAD shapes)."""
+def _build(prepared, folder: Path) -> Any:
+    """``strainwave build`` of a prepared design into ``folder`` (atomic); its interference
+    report (the BuildResult holds the parts: CAD shapes stay in this process)."""
     from .pipeline import build_design, write_build_log
     from .progress import Progress
     from .staging import staged_folder
 
+    if multiprocessing.current_process().daemon:
+        # A build runs its jobs without a CAD kernel in a helper process; a daemonic process
+        # (a Dask worker under its nanny, by default) may not start one.
+        raise RuntimeError("the build stage starts a helper process, which this daemonic "
+                           "worker process may not: start the Dask workers with "
+                           "DASK_DISTRIBUTED__WORKER__DAEMON=False")
     progress = Progress("sweep build", stream=io.StringIO())
     with staged_folder(folder) as staging:
-        result = build_design(design, staging, progress)
+        result = build_design(prepared, staging, progress)
         write_build_log(progress.stages, progress.elapsed, staging / "build.log")
-    return result
+    return result.interference
 
 
 def design_figures(design: Design, stages: tuple[str, ...], build_folder: Path | None = None,
@@ -186,22 +186,20 @@ def design_figures(design: Design, stages: tuple[str, ...], build_folder: Path |
     stage (so that a design refused by the fit keeps its CED spans). Raises DesignError when
     the design cannot be solved, fitted or built.
 
-    With "build", the design is first solved and fitted here, which refuses it as
-    ``strainwave build`` does before it loads the CAD kernel (the build itself does not check
-    conjugation), then built; the figures come from what the build found.
+    One solve and one active-flank fit per principle: with "build" those of the build
+    (:func:`~strainwave.export.pipeline.prepare_build`, which refuses a design as
+    ``strainwave build`` does, before the CAD kernel), which the build then uses itself.
     """
     figures = {} if figures is None else figures
     if "build" in stages and build_folder is not None:
-        results = _solve_all(design)
-        figures |= _solve_figures(results)
-        _fit(results, PRINCIPLES)
-        built = _build(design, build_folder)
-        analysis = built.analysis
-        figures |= _solve_figures(analysis.results)
-        figures |= _meshing_figures(analysis.teeth, {p: analysis.backlash[p, p].normal
-                                                     for p in PRINCIPLES}, analysis.classes)
-        figures |= _clearance_figures(built.interference.sweep.min_clearance,
-                                      built.interference.tolerance)
+        from .pipeline import prepare_build
+
+        prepared = prepare_build(design)
+        fits = prepared.fits
+        figures |= _solve_figures({p: fit.result for p, fit in fits.items()})
+        figures |= _analysis_figures(design, {p: fit.result for p, fit in fits.items()}, fits)
+        report = _build(prepared, build_folder)
+        figures |= _clearance_figures(report.sweep.min_clearance, report.tolerance)
         figures["folder"] = f"{build_folder.parent.name}/{build_folder.name}"
         return figures
     results = _solve_all(design)
@@ -211,7 +209,7 @@ def design_figures(design: Design, stages: tuple[str, ...], build_folder: Path |
         if "analyze" in stages:
             figures |= _analysis_figures(design, results, fits)
         if "check" in stages:
-            figures |= _clearance_figures(clearance_sweep(design, fits["exact"], results),
+            figures |= _clearance_figures(clearance_sweep(design, fits["exact"]),
                                           design.check.tolerance)
     return figures
 

@@ -243,3 +243,31 @@ def test_a_dask_worker_that_dies_fails_its_design_only(tmp_path):
     assert [r["design"] for r in failed] == [3]
     assert "its task failed outside the evaluation (KilledWorker" in failed[0]["reason"]
     assert [r["status"] for r in results.rows.values()].count("ok") == 3
+
+
+def test_build_stage_on_dask_needs_non_daemonic_workers(tmp_path):
+    """A build starts a helper process: on Dask workers started with
+    distributed.worker.daemon = False it runs; on daemonic ones (Dask's default) the row
+    fails and says what to set."""
+    dask = _needs("dask", "distributed")
+    from distributed import LocalCluster
+
+    text = '''
+stages = ["build"]
+[fixed]
+"check.angles" = 36
+[grid]
+"wave_generator.deformation_coefficient" = [1.0]
+'''
+    rows = {}
+    for daemon in (False, True):
+        with dask.config.set({"distributed.worker.daemon": daemon}):
+            with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                              host="127.0.0.1", dashboard_address=None) as cluster:
+                folder = tmp_path / f"daemon-{daemon}"
+                folder.mkdir()
+                _, out, _ = sweep_into(folder, text, "--scheduler", cluster.scheduler_address)
+        rows[daemon] = _rows(out / "results.csv")[0]
+    assert rows[False]["status"] == "ok" and rows[False]["folder"] == "designs/00001"
+    assert rows[True]["status"] == "failed"
+    assert "DASK_DISTRIBUTED__WORKER__DAEMON=False" in rows[True]["reason"]
