@@ -146,8 +146,20 @@ def run_sweep(plan: SweepPlan, results: SweepResults, out: Path, workers: Worker
                     tasks = [pending_designs.popleft()
                              for _ in range(min(size, len(pending_designs)))]
                     suspect = False
-                future = workers.executor.submit(evaluate_batch, tasks, plan.base,
-                                                 plan.stages, root, figures)
+                try:
+                    future = workers.executor.submit(evaluate_batch, tasks, plan.base,
+                                                     plan.stages, root, figures)
+                except BrokenProcessPool:
+                    # A worker died after the last wait: these tasks never ran, so they go
+                    # back where they came from; the failures of the batches out on the
+                    # pool arrive with the next wait and single out the design to blame.
+                    if suspect:
+                        queue.appendleft((tasks, suspect))
+                    else:
+                        pending_designs.extendleft(reversed(tasks))
+                    if not out_now:
+                        workers.restart()
+                    break
                 out_now[future] = (tasks, suspect)
             finished, _ = wait(list(out_now), timeout=1.0, return_when=FIRST_COMPLETED)
             broken = False

@@ -147,3 +147,54 @@ def test_a_worker_that_dies_fails_its_design_only(sweep_file, tmp_path):
     assert [r["status"] for r in rows.values()].count("ok") == 3
     text = (tmp_path / "out" / "results.csv").read_text()
     assert len(text.splitlines()) == 13
+
+
+class _BreakingExecutor:
+    """An in-process stand-in for a process pool in which design 3's worker dies: its future
+    fails with BrokenProcessPool and every later submit raises it at once, as a real pool
+    does when the death is noticed between two submits (the race a 2-core CI run hit)."""
+
+    def __init__(self):
+        self.broken = False
+
+    def submit(self, fn, tasks, *args):
+        from concurrent.futures import Future
+        from concurrent.futures.process import BrokenProcessPool
+        if self.broken:
+            raise BrokenProcessPool("a child process terminated abruptly")
+        future = Future()
+        if any(index == 3 for index, _ in tasks):
+            self.broken = True
+            future.set_exception(BrokenProcessPool("a child process terminated abruptly"))
+        else:
+            future.set_result(fn(tasks, *args))
+        return future
+
+
+class _BreakingWorkers:
+    slots, where, local = 2, "test", True
+
+    def __init__(self):
+        self.executor, self.restarts = _BreakingExecutor(), 0
+
+    def restart(self):
+        self.executor, self.restarts = _BreakingExecutor(), self.restarts + 1
+
+    def stop_now(self):
+        pass
+
+
+def test_a_pool_found_broken_at_submit_requeues_and_blames_one_design(sweep_file, tmp_path):
+    plan = load_sweep(sweep_file)
+    plan = plan.__class__(**{**plan.__dict__, "stages": ("solve",), "batch": 2})
+    results = SweepResults(plan.varied_keys, figure_columns(plan.stages))
+    out = tmp_path / "out"
+    out.mkdir()
+    workers = _BreakingWorkers()
+    run_sweep(plan, results, out, workers, stream=io.StringIO())
+    rows = results.rows
+    assert sorted(rows) == list(range(1, 13))
+    assert [n for n, r in rows.items() if r["status"] == "failed"] == [3]
+    assert rows[3]["reason"].startswith("the worker process died while evaluating it")
+    assert [r["status"] for r in rows.values()].count("ok") == 3
+    assert workers.restarts >= 1
