@@ -31,6 +31,7 @@ import numpy as np
 
 from .progress import Progress
 from .report import Check
+from .staging import interrupts_held
 
 __all__ = ["BuildResult", "PreparedBuild", "prepare_build", "build_design", "FILE_DESCRIPTIONS"]
 
@@ -171,7 +172,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
         # The sweep first: the assembly waits for its worst angle.
         sweep_job = pool.submit(build_jobs.sweep_job, layout, settings, folder)
         analysis_job = pool.submit(build_jobs.analysis_job, design, prepared.fits, folder)
-        with progress.stage("loading the CAD kernel"):
+        with progress.stage("loading the CAD kernel"), interrupts_held():
             from strainwave.cad.meshing import mesh_part
             from strainwave.cad.solids import DriveParts, build_circular_spline, build_flexspline
 

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import BinaryIO, Iterator
 
 __all__ = ["target_problem", "missing_parents", "remove_stale_staging", "staged_folder",
-           "commit", "apply_umask", "atomic_file"]
+           "commit", "apply_umask", "atomic_file", "interrupts_held"]
 
 
 def target_problem(path: Path, what: str) -> str | None:
@@ -99,6 +99,28 @@ def commit(staging: Path, out: Path) -> None:
 
 
 @contextmanager
+def interrupts_held() -> Iterator[None]:
+    """SIGINT and SIGTERM held back for the block and delivered when it ends: for the final
+    renames, and for the CAD kernel's first import (a Ctrl-C inside OCP's native module set-up
+    comes out as ``ImportError: initialization failed``, not as an interrupt).
+
+    The handlers are swapped rather than the signals masked: a mask is per thread, and a
+    process with other threads (a process pool's) has the signal run in one of them, and its
+    Python handler then raises in the main thread all the same. Main thread only.
+    """
+    received: list[int] = []
+    previous = {number: signal.signal(number, lambda got, _frame: received.append(got))
+                for number in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+        if received:
+            signal.raise_signal(received[0])
+
+
+@contextmanager
 def staged_folder(out: Path, extra_parents: list[Path] = ()) -> Iterator[Path]:
     """Yield an empty staging folder for ``out``; when the block ends normally, move what it
     holds into ``out``; when it raises, leave nothing (staging folder, created parents).
@@ -118,12 +140,9 @@ def staged_folder(out: Path, extra_parents: list[Path] = ()) -> Iterator[Path]:
                                         dir=out.absolute().parent))
         yield staging
         apply_umask([staging, *staging.iterdir()])
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-        try:
+        with interrupts_held():
             commit(staging, out)
             committed = True
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
     finally:
         if staging is not None and staging.exists():
             shutil.rmtree(staging, ignore_errors=True)

@@ -1,8 +1,9 @@
 """`strainwave build` end to end: every output, the report, determinism, and interruption.
 
 One full build of the reference gear runs first (a subprocess, as a user runs it); a build
-interrupted by SIGINT and one killed by SIGKILL must leave it untouched; a second full build
-into the same folder must clean up after the killed one and write the same report.json.
+interrupted by SIGINT and one killed by SIGKILL must leave it untouched, and the next run must
+clean up after the killed one; a second full build into the same folder (slow) writes the same
+report.json and tables.
 """
 
 from __future__ import annotations
@@ -129,34 +130,74 @@ def test_interrupted_and_killed_builds_leave_the_previous_output(built, tmp_path
     before = _snapshot(out)
     # SIGINT while the solids are written: exit 130, staging removed by the run itself.
     process = _start(root)
-    _wait_for(process, "writing circular_spline.step")
+    _wait_for(process, "writing flexspline.step")
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130, err[-2000:]
     assert "interrupted" in err and "Traceback" not in err
     assert _snapshot(out) == before
     assert _leftovers(out.parent) == []
-    # SIGKILL during the sweep: nothing can clean up, the staging folder stays for now...
+    # SIGKILL while the worker process sweeps: nothing can clean up, the staging folder
+    # stays for now...
     process = _start(root)
-    _wait_for(process, "interference check")
+    _wait_for(process, "building the circular spline")
     process.kill()
     process.communicate(timeout=60)
     assert _snapshot(out) == before
     stale = _leftovers(out.parent)
     assert len(stale) == 1 and stale[0].startswith(f".reference.partial-{process.pid}-")
-    # ...and the next run removes it, and writes the same figures (determinism).
-    done = subprocess.run([*BUILD, "--out", "out/reference"], cwd=root, capture_output=True,
-                          text=True, timeout=600)
+    # ...and the next run removes it before it starts work (interrupted here too, as soon as
+    # it loads the CAD kernel: the full second build's figures are compared in the slow test
+    # below).
+    process = _start(root)
+    _wait_for(process, "loading the CAD kernel")
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err[-2000:]
+    assert _leftovers(out.parent) == []
+    assert _snapshot(out) == before
+
+
+@pytest.mark.slow
+def test_a_second_build_into_the_folder_writes_the_same_figures(built, tmp_path):
+    """Determinism: a second full build over a copy of the session's build writes the same
+    report.json and CSV tables, byte for byte."""
+    shutil.copytree(built[1], tmp_path / "out" / "reference")
+    out = tmp_path / "out" / "reference"
+    before = _snapshot(out)
+    done = subprocess.run([*BUILD, "--out", "out/reference"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     assert _leftovers(out.parent) == []
     after = _snapshot(out)
     assert set(after) == set(before)
     assert after["report.json"] == before["report.json"]
     # The STL files are left out: OCCT places a few mesh nodes an ulp differently from one
-    # process to the next (the interference check snaps them, see cad.mesh_check).
+    # process to the next (the interference check snaps them, see cad.meshing).
     for name in ("interference.csv", "ctp_exact.csv", "ctp_approximate.csv", "backlash.csv",
                  "trajectory.csv"):
         assert after[name] == before[name], name
+
+
+def test_an_interrupt_while_the_cad_kernel_loads_waits_for_the_block_end():
+    """Ctrl-C inside OCP's native set-up would surface as an ImportError traceback; held
+    back, it arrives as the interrupt once the kernel has loaded (exit 130, clean up)."""
+    from strainwave.export.staging import interrupts_held
+
+    import threading
+
+    # Another thread, as the build's worker pool has: a signal mask of the main thread alone
+    # would let the signal in through it.
+    other = threading.Thread(target=time.sleep, args=(0.5,))
+    other.start()
+    arrived = []
+    with pytest.raises(KeyboardInterrupt):
+        with interrupts_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            arrived.append("block ran to its end")
+    other.join()
+    assert arrived == ["block ran to its end"]
 
 
 def test_stale_staging_of_a_live_process_is_kept(tmp_path):

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from strainwave.profiles import KEYS, PRINCIPLES, ParameterError
 
-from ..staging import staged_folder, target_problem
+from ..staging import interrupts_held, staged_folder, target_problem
 from .common import (InputError, add_design_arguments, check_folder_option, design_error,
                      read_design)
 
@@ -86,11 +86,12 @@ def run(args: argparse.Namespace) -> int:
     if args.principle is not None:
         check = dataclasses.replace(check, principle=args.principle)
     try:
-        from strainwave.cad.check import CheckSettings
-        from strainwave.cad.flank import active_cs_flank
-        from strainwave.cad.interference import interference_check
-        from strainwave.cad.layout import drive_layout
-        from strainwave.cad.solids import build_parts
+        with interrupts_held():       # see staging.interrupts_held: the CAD kernel loads
+            from strainwave.cad.check import CheckSettings
+            from strainwave.cad.flank import active_cs_flank
+            from strainwave.cad.interference import interference_check
+            from strainwave.cad.layout import drive_layout
+            from strainwave.cad.solids import build_parts
 
         # The parts once, for the mesh check and the assembly.
         layout = drive_layout(design.gear, active_cs_flank(design.gear, design.solver),

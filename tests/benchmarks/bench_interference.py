@@ -53,10 +53,10 @@ def main() -> None:
     cs = cs_local_geometry(nominal.flank, nominal.circular_spline.outer_diameter / 2)
     fs = fs_tooth_outline(GEAR)
     angles = np.linspace(0.0, 2 * math.pi, 720, endpoint=False)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     sweep = sweep_2d(model, fs, cs, angles)
-    elapsed = time.perf_counter() - start
-    print(f"2D sweep, 720 angles: {elapsed:.2f} s (target < 10 s); "
+    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
+    print(f"2D sweep, 720 angles: {elapsed:.2f} s, CPU {cpu:.2f} s (target < 10 s); "
           f"{int(sweep.teeth_checked.mean())} teeth checked per angle; smallest clearance "
           f"{sweep.min_clearance.min() * 1e3:.3f} um")
 
@@ -73,7 +73,7 @@ def main() -> None:
         print(f"part meshes, CS {name} ({export.stl_tolerance * 1e3:g} um, "
               f"{math.degrees(export.stl_angular_tolerance):g} deg): CS {tri['circular_spline']}"
               f" triangles, FS {tri['flexspline']} (band {tri['flexspline_band']}); "
-              f"triangulate + merge + trim {setup:.2f} s (once)")
+              f"mesh both + read + merge + trim {setup:.2f} s (once)")
         seconds, overlap = _median_seconds(lambda: meshes.overlap(model, theta))
         print(f"  3D check at WG {math.degrees(theta):.1f} deg: {seconds:.3f} s (target < 0.5 s), "
               f"overlap {overlap.volume:.4g} mm^3 in {overlap.pieces} pieces")
