@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from cli_runner import run_cli
 
 from strainwave.cad.clearance import check_angle, sweep_2d
 from strainwave.cad.flank import circular_spline_flank
@@ -280,11 +281,8 @@ def test_fs_band_mesh_keeps_its_volume_when_deformed(parts, setup):
 
 
 def _check_cli(*args: str, cwd=None):
-    import subprocess
-    import sys
-
-    return subprocess.run([sys.executable, "-m", "strainwave.export.cli", "check", *args],
-                          capture_output=True, text=True, timeout=600, cwd=cwd)
+    """``strainwave check ARGS`` in-process (tests/cli_runner.py)."""
+    return run_cli("check", *args, cwd=cwd)
 
 
 def test_check_cli_json_contract_and_out_files(tmp_path):
