@@ -91,11 +91,10 @@ def interfering_assembly(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
-    """ONE FreeCAD GUI session (tests/freecad_gui.py) over the files FreeCAD users open: the
-    reference build's assembly.FCStd (default preferences), assembly.step (STEP compound merge
-    off), both BREP and both part STEP files, and the interfering assembly.FCStd, with
-    screenshots. {task name: the script's result}; fails, not
-    skips, without FreeCAD in CI."""
+    """ONE FreeCAD GUI session (tests/freecad_gui.py) over the files FreeCAD users open with
+    the default preferences: the reference build's assembly.FCStd and both BREP files, and
+    the interfering assembly.FCStd, with screenshots. {task name: the script's result}; fails,
+    not skips, without FreeCAD in CI. (The STEP imports are the slow selection's.)"""
     import os
 
     from freecad_gui import find_freecad, run_freecad
@@ -107,19 +106,15 @@ def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
         pytest.skip("freecad or xvfb-run not found (apt-get install freecad xvfb)")
     out = reference_build[0]
     folder = tmp_path_factory.mktemp("freecad-gui")
-    thick = interfering_assembly[3]
     shot = {"width": 1200, "height": 900}
     tasks = {
         "document": {"kind": "document", "path": str(out / "assembly.FCStd"),
                      "shots": [dict(shot, png=str(folder / "reference.png"))]},
-        "step": {"kind": "step", "path": str(out / "assembly.step"), "compound_merge": False,
-                 "shots": [dict(shot, png=str(folder / "reference_step.png"))]},
-        "interfering": {"kind": "document", "path": str(thick),
+        "interfering": {"kind": "document", "path": str(interfering_assembly[3]),
                         "shots": [dict(shot, png=str(folder / "interfering.png"), view="top",
                                        focus="overlap_1", span_mm=3.0)]},
     }
     for name in ("flexspline", "circular_spline"):
-        for suffix in ("brep", "step"):
-            tasks[f"{name}.{suffix}"] = {"kind": "shape", "path": str(out / f"{name}.{suffix}")}
+        tasks[f"{name}.brep"] = {"kind": "shape", "path": str(out / f"{name}.brep")}
     results = run_freecad(list(tasks.values()), folder)
     return dict(zip(tasks, results))

@@ -446,5 +446,15 @@ def test_stl_is_watertight_and_its_volume_within_the_tolerance_bound(built, step
     assert 0.1 * tolerance < sagitta <= tolerance
 
 
-# FreeCAD reads both STEP files (one valid solid each, volumes equal to the BREP files') in
-# the session of tests/test_freecad_gui.py.
+# -- FreeCAD, a real client ------------------------------------------------------------------
+
+def test_freecad_reads_the_brep_files_with_the_step_volumes(freecad_session, steps):
+    """FreeCAD 0.20's Part.read in the one GUI session of tests/conftest.py: each BREP file one
+    valid solid of one shell, its volume that of the STEP file to 1e-9. (FreeCAD's own reading
+    of the STEP files, 15 to 45 s, is the slow test of tests/test_freecad_gui.py.)"""
+    for name in ("flexspline", "circular_spline"):
+        entry = freecad_session[f"{name}.brep"]
+        assert "error" not in entry, entry.get("error")
+        assert entry["valid"] and len(entry["solids"]) == 1
+        assert entry["solids"][0]["shells"] == 1
+        assert entry["volume"] == pytest.approx(step_volume(steps[name]), rel=1e-9)

@@ -58,41 +58,57 @@ def exact(models):
     return models["exact", "ellipse"]
 
 
-ANGLES_DEG = (0.0, 45.0, 91.5, 170.0, 300.0)
+WORST_DEG = 170.0        # the reference gear's worst WG angle: two joints crossed there
+SLOW = pytest.mark.slow   # 1.3 s a solid: the default run builds the worst angle's only
 
 
 @pytest.fixture(scope="module")
-def deformed(exact) -> dict:
-    """The deformed FS at several WG angles (deg: solid)."""
-    return {deg: deformed_flexspline_solid(exact, math.radians(deg), DIMS.bore_radius,
-                                           DIMS.face_width) for deg in ANGLES_DEG}
+def deformed(exact):
+    """The deformed FS at a WG angle (deg), each built once."""
+    built = {}
+
+    def at(deg: float) -> Solid:
+        if deg not in built:
+            built[deg] = deformed_flexspline_solid(exact, math.radians(deg), DIMS.bore_radius,
+                                                   DIMS.face_width)
+        return built[deg]
+    return at
 
 
-def test_deformed_fs_is_one_shell_with_annular_end_faces(deformed):
-    for deg, solid in deformed.items():
-        topology = solid_topology(solid)
-        assert topology_problems(topology, 2) == [], deg
-        assert topology.shells == 1 and topology.end_face_wires == ((2,), (2,))
-        assert topology.smallest_face_area > 10 * MIN_FACE_AREA     # joint lines >= 10 nm
-        assert solid.is_valid
+@pytest.fixture(scope="module")
+def old_at_worst(exact) -> Solid:
+    theta = math.radians(WORST_DEG)
+    return _solid_of(exact, theta, _old_joint_line_section(exact, theta))
 
 
-@pytest.mark.parametrize("wg_deg", [0.0, 170.0])
-def test_deformed_fs_keeps_the_volume_of_the_old_construction(exact, deformed, wg_deg):
-    """The joint-line construction's volume to 1e-9: at WG 170 deg (the reference gear's
-    worst angle) it crossed itself at two joints, at 0 deg nowhere."""
-    theta = math.radians(wg_deg)
+@pytest.mark.parametrize("deg", [WORST_DEG, *(pytest.param(d, marks=SLOW)
+                                              for d in (0.0, 45.0, 91.5, 300.0))])
+def test_deformed_fs_is_one_shell_with_annular_end_faces(deformed, deg):
+    solid = deformed(deg)
+    topology = solid_topology(solid)
+    assert topology_problems(topology, 2) == []
+    assert topology.shells == 1 and topology.end_face_wires == ((2,), (2,))
+    assert topology.smallest_face_area > 10 * MIN_FACE_AREA     # joint lines >= 10 nm
+    assert solid.is_valid
+
+
+def test_deformed_fs_keeps_the_volume_of_the_old_construction(deformed, old_at_worst):
+    """The joint-line construction's volume to 1e-9 at WG 170 deg, where it crossed itself
+    at two joints (0 deg, where it crossed nowhere: the slow test below)."""
+    assert deformed(WORST_DEG).volume == pytest.approx(old_at_worst.volume, rel=1e-9)
+
+
+@SLOW
+def test_deformed_fs_keeps_the_volume_where_no_joint_crossed(exact, deformed):
+    theta = 0.0
     old = _solid_of(exact, theta, _old_joint_line_section(exact, theta))
-    assert deformed[wg_deg].volume == pytest.approx(old.volume, rel=1e-9)
+    assert deformed(0.0).volume == pytest.approx(old.volume, rel=1e-9)
 
 
-def test_the_old_construction_fails_the_check_where_its_joints_cross(exact):
+def test_the_old_construction_fails_the_check_where_its_joints_cross(old_at_worst):
     """Negative control: the joint-line section at WG 170 deg crosses itself (the STEP reader
     split that face into a toothed disc and a bore disc, issue 17)."""
-    theta = math.radians(170.0)
-    problems = topology_problems(
-        solid_topology(_solid_of(exact, theta, _old_joint_line_section(exact, theta))), 2)
-    assert problems == ["2 self-intersecting wires"]
+    assert topology_problems(solid_topology(old_at_worst), 2) == ["2 self-intersecting wires"]
 
 
 def test_a_disc_with_a_zero_thickness_void_fails_the_check(exact):
@@ -152,6 +168,7 @@ def test_the_ring_repeats_turned_by_whole_cs_pitches(models):
     assert gap.max() < 1e-9
 
 
+@SLOW
 def test_approximate_deformation_ring_bridges_its_minor_axis_gap(models):
     """The approximate model's tangential displacement does not close at the minor axis: the
     two teeth there are 12.7 um apart; the ring still closes, one shell."""

@@ -14,14 +14,13 @@ import ezdxf
 import numpy as np
 import pytest
 from OCP.BRep import BRep_Builder
-from OCP.BRepAdaptor import BRepAdaptor_Curve
-from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
 from OCP.BRepClass3d import BRepClass3d_SolidClassifier
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepTools import BRepTools
-from OCP.GeomAbs import GeomAbs_CurveType
+from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
 from OCP.GProp import GProp_GProps
-from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+from OCP.gp import gp_Pnt
 from OCP.IFSelect import IFSelect_ReturnStatus
 from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
 from OCP.STEPCAFControl import STEPCAFControl_Reader
@@ -29,7 +28,7 @@ from OCP.TCollection import TCollection_ExtendedString
 from OCP.TDataStd import TDataStd_Name
 from OCP.TDF import TDF_Label
 from OCP.TDocStd import TDocStd_Document
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_IN, TopAbs_OUT, TopAbs_SOLID
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_OUT, TopAbs_SOLID
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 from OCP.XCAFApp import XCAFApp_Application
 from OCP.XCAFDoc import (XCAFDoc_ColorTool, XCAFDoc_ColorType, XCAFDoc_DocumentTool,
@@ -62,11 +61,17 @@ def breps(built) -> dict:
     return shapes
 
 
-def _mid_face_edges(shape, z: float) -> list:
-    section = BRepAlgoAPI_Section(shape, gp_Pln(gp_Pnt(0, 0, z), gp_Dir(0, 0, 1)))
-    section.Build()
-    assert section.IsDone()
-    return [BRepAdaptor_Curve(TopoDS.Edge(e)) for e in sub_shapes(section.Shape(), TopAbs_EDGE)]
+def _end_face_edges(shape) -> list:
+    """The edges of the solid's planar face at z = 0, the open end of the toothed ring: the
+    solid is its section extruded along +Z (tests/test_cad_files.py sections it at mid-face
+    and checks the teeth and radii there), and this takes 0.02 s where a section of the
+    solid takes 1.1 to 1.4 s."""
+    (face,) = [TopoDS.Face(f) for f in sub_shapes(shape, TopAbs_FACE)
+               if (surface := BRepAdaptor_Surface(TopoDS.Face(f))).GetType()
+               == GeomAbs_SurfaceType.GeomAbs_Plane
+               and abs(abs(surface.Plane().Axis().Direction().Z()) - 1.0) < 1e-12
+               and abs(surface.Plane().Location().Z()) < 1e-9]
+    return [BRepAdaptor_Curve(TopoDS.Edge(e)) for e in sub_shapes(face, TopAbs_EDGE)]
 
 
 # -- BREP ------------------------------------------------------------------------------------
@@ -115,11 +120,11 @@ def test_dxf_sections_pass_the_audit_and_hold_only_arcs_lines_and_circles(built,
 
 @pytest.mark.parametrize("name", ["flexspline", "circular_spline"])
 def test_dxf_arcs_and_lines_are_the_built_sections_to_a_tenth_of_a_micron(built, breps, name):
-    """Every DXF arc matches a circle edge of the solid's own mid-face section (centre,
-    radius, both end points) within 0.1 um, and every line a line edge; a DXF arc moved by
-    0.2 um matches none (negative control)."""
+    """Every DXF arc matches a circle edge of the solid's own section (its end face at z = 0:
+    centre, radius, both end points) within 0.1 um, and every line a line edge; a DXF arc
+    moved by 0.2 um matches none (negative control)."""
     _, _, entities = _dxf_loops(built / f"{name}_section.dxf")
-    edges = _mid_face_edges(breps[name], 4.0)
+    edges = _end_face_edges(breps[name])
     circles, lines = [], []
     for curve in edges:
         ends = [[curve.Value(t).X(), curve.Value(t).Y()]

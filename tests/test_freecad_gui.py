@@ -4,12 +4,13 @@
 * ``assembly.FCStd`` with the default preferences: the named, coloured objects, the hidden
   group of FS steps, the FS a ring (one shell, annular end faces), a screenshot with CS and FS
   pixels and, for the interfering design, red ones;
-* ``assembly.step`` with "Enable STEP compound merge" off: the same names and colours, the FS
-  one shell;
-* the BREP files with the volumes of the STEP files, the part STEP files valid (one solid).
+* the BREP files: one valid solid of one shell each, with the volumes of the STEP files
+  (tests/test_cad_files.py, where OCCT reads those).
 
-The interfering design's own build, its assembly.step in FreeCAD included, is the slow test
-at the end.
+The STEP imports (15 to 45 s each in FreeCAD 0.20) are the slow test at the end: an
+interfering design's own build, its assembly.FCStd, its assembly.step with "Enable STEP
+compound merge" off (the same names and colours, the FS one shell, the red overlaps) and its
+part STEP files (the volumes of its BREP files).
 """
 
 from __future__ import annotations
@@ -106,35 +107,13 @@ def test_interfering_document_shows_red_overlap_solids(freecad_session, interfer
     assert pixels["overlap"] > 30
 
 
-def test_step_with_compound_merge_off_keeps_names_colours_and_the_ring(freecad_session):
-    objects = _objects(freecad_session["step"])
-    cs, fs = objects["circular_spline"], objects["flexspline_deformed"]
-    assert _colour(cs) == CS and _colour(fs) == FS
-    _one_clean_ring(cs)
-    _one_clean_ring(fs)            # issue 17: was two shells, a disc with a void
-    # (BRepCheck of both, 4 s in FreeCAD, in the slow test's import.)
-    (png,) = freecad_session["step"]["shots"]
-    pixels = colour_pixels(png, COLOURS)
-    assert pixels["circular_spline"] > 40_000 and pixels["flexspline"] > 10_000
-
-
-def test_brep_and_step_files_open_with_equal_volumes(freecad_session):
-    """FreeCAD's Part.read: each part file holds one valid solid, and the BREP and STEP
-    volumes agree to 1e-9 (the STEP file's volume is OCCT's here too)."""
-    for name in ("flexspline", "circular_spline"):
-        brep, step = freecad_session[f"{name}.brep"], freecad_session[f"{name}.step"]
-        for entry in (brep, step):
-            assert "error" not in entry, entry.get("error")
-            assert entry["valid"] and len(entry["solids"]) == 1
-            assert entry["solids"][0]["shells"] == 1
-        assert brep["volume"] == pytest.approx(step["volume"], rel=1e-9)
-
-
 @pytest.mark.slow
 def test_interfering_build_in_freecad(tmp_path):
     """`strainwave build --set circular_spline.flank_offset=-0.005`, then FreeCAD opens its
     assembly.FCStd and imports its assembly.step (compound merge off, 96 overlap solids,
-    25 MB): the red overlaps in both, every solid of the STEP file valid."""
+    25 MB): the parts named and coloured and the red overlaps in both, every solid of the
+    STEP file valid; and reads its part files: each STEP file one valid solid with the
+    volume of the BREP file to 1e-9."""
     if find_freecad() is None and os.environ.get("CI") != "true":
         pytest.skip("freecad or xvfb-run not found (apt-get install freecad xvfb)")
     out = tmp_path / "thick"
@@ -152,8 +131,18 @@ def test_interfering_build_in_freecad(tmp_path):
         [{"kind": "document", "path": str(out / "assembly.FCStd"),
           "shots": [dict(shot, png=str(tmp_path / "document.png"))]},
          {"kind": "step", "path": str(out / "assembly.step"), "compound_merge": False,
-          "validity": True, "shots": [dict(shot, png=str(tmp_path / "step.png")), alone]}],
+          "validity": True, "shots": [dict(shot, png=str(tmp_path / "step.png")), alone]},
+         *({"kind": "shape", "path": str(out / f"{name}.{suffix}")}
+           for name in ("flexspline", "circular_spline") for suffix in ("brep", "step"))],
         tmp_path / "gui", timeout=900)
+    parts = results[2:]
+    for brep, step in zip(parts[::2], parts[1::2]):
+        for entry in (brep, step):
+            assert "error" not in entry, entry.get("error")
+            assert entry["valid"] and len(entry["solids"]) == 1
+            assert entry["solids"][0]["shells"] == 1
+        assert step["volume"] == pytest.approx(brep["volume"], rel=1e-9)
+    results = results[:2]
     counts = []
     for result in results:
         objects = _objects(result)
@@ -161,7 +150,8 @@ def test_interfering_build_in_freecad(tmp_path):
         counts.append(len(overlaps))
         assert len(overlaps) > 10 and all(_colour(o) == RED for o in overlaps)
         assert _colour(objects["flexspline_deformed"]) == FS
-        _one_clean_ring(objects["flexspline_deformed"])
+        assert _colour(objects["circular_spline"]) == CS
+        _one_clean_ring(objects["flexspline_deformed"])         # issue 17: was two shells
     assert counts[0] == counts[1]
     document, step, overlaps_only = (colour_pixels(png, COLOURS) for png in
                                      (*results[0]["shots"], *results[1]["shots"]))
