@@ -1,7 +1,7 @@
-"""Shared fixtures of the math-layer tests (strainwave.profiles).
+"""The session's shared fixtures: what is computed once and read by many tests.
 
-The conjugate solutions of the reference gear are computed once per session: four
-(principle, method) combinations, each well under a second.
+The conjugate solutions of the reference gear (four (principle, method) combinations, each
+well under a second), its meshing analysis, and one `strainwave build` of it.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import pytest
 
 from strainwave.profiles import (REFERENCE_GEAR, DCAProfile, WaveGeneratorParams,
                                  deformation_model, solve)
+from strainwave.profiles.analysis import analyze
 
 _PRINCIPLES = ("exact", "approximate")
 _METHODS = ("kinematic", "envelope")
@@ -39,6 +40,13 @@ def models():
         for p in _PRINCIPLES:
             models[(p, law)] = deformation_model(gear, p)
     return models
+
+
+@pytest.fixture(scope="session")
+def reference_analysis():
+    """The meshing analysis of the reference gear (strainwave.profiles.analysis.analyze), once
+    per session: its fits are the CS flanks the parts are built with."""
+    return analyze(REFERENCE_GEAR)
 
 
 @pytest.fixture(scope="session")

@@ -125,8 +125,8 @@ def test_trajectory_places_tooth_one(exact):
             assert min(abs(pq - tr.q[j]) for pq in piece_q) < math.radians(0.05)
 
 
-def test_analysis_runs_and_reports_four_combinations():
-    a = analyze(REFERENCE_GEAR)
+def test_analysis_runs_and_reports_four_combinations(reference_analysis):
+    a = reference_analysis
     assert set(a.backlash) == {(c, k) for c in ("exact", "approximate") for k in ("exact", "approximate")}
     assert a.teeth >= 10
     # The CS flank is fitted to active points only: none of them is undercut.

@@ -191,11 +191,16 @@ def test_an_interrupt_while_the_cad_kernel_loads_waits_for_the_block_end():
     other = threading.Thread(target=time.sleep, args=(0.5,))
     other.start()
     arrived = []
-    with pytest.raises(KeyboardInterrupt):
-        with interrupts_held():
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.05)
-            arrived.append("block ran to its end")
+    # Python's own Ctrl-C handler, whatever started the test run (`cmd &` ignores SIGINT).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with interrupts_held():
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.05)
+                arrived.append("block ran to its end")
+    finally:
+        signal.signal(signal.SIGINT, previous)
     other.join()
     assert arrived == ["block ran to its end"]
 

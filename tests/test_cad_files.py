@@ -31,7 +31,6 @@ from scipy.optimize import brentq
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.export.commands.build import PART_FILES
 from strainwave.profiles import REFERENCE_GEAR, DCAProfile
-from strainwave.profiles.analysis import analyze
 from strainwave.profiles.swept import active_points
 
 OCP = pytest.importorskip("OCP")
@@ -67,10 +66,10 @@ def built(reference_build) -> Path:
 
 
 @pytest.fixture(scope="module")
-def analysis():
+def analysis(reference_analysis):
     """The meshing analysis: its exact-principle CS flank (fitted to the active CTP points,
     those on the swept boundary) is the flank the CS solid must have."""
-    return analyze(GEAR)
+    return reference_analysis
 
 
 @pytest.fixture(scope="module")
@@ -269,6 +268,7 @@ def test_flexspline_toothed_ring_alone_matches_its_section(tmp_path):
     assert step_volume(shape) != pytest.approx(expected * (1 + 1e-5), rel=1e-6)
 
 
+@pytest.mark.slow            # two more full solids and STEP round trips: 11 s in CI
 def test_hat_flexspline_and_bolted_circular_spline(tmp_path, flank, analysis):
     """The other options, through a STEP round trip: the hat body as annular cylinders, the
     bolt holes as circles taken off the CS section."""

@@ -17,7 +17,6 @@ from strainwave.cad.params import (CircularSplineParams, ExportParams, Flexsplin
 from strainwave.export.design import (DesignFileError, design_from_mapping, design_to_mapping,
                                       load_design)
 from strainwave.profiles import REFERENCE_GEAR, DCAProfile, ParameterError
-from strainwave.profiles.analysis import analyze
 from strainwave.profiles.fitting import CircleFit
 
 GEAR = REFERENCE_GEAR
@@ -83,9 +82,9 @@ def test_outline_area_of_a_plain_circle_loop():
     assert loop_area(off_centre) == 0.0     # a zero sweep, not a full circle
 
 
-def test_the_solid_uses_the_flank_of_the_meshing_analysis(flank):
+def test_the_solid_uses_the_flank_of_the_meshing_analysis(flank, reference_analysis):
     """Fitted to the active CTP points only, exactly as the analysis fits it."""
-    analysed = analyze(GEAR).flanks["exact"]
+    analysed = reference_analysis.flanks["exact"]
     for name in ("root_point", "tangent_start", "tangent_end", "tip_point"):
         np.testing.assert_array_equal(getattr(flank, name), getattr(analysed, name))
     assert (flank.concave.radius, flank.convex.radius) == (analysed.concave.radius,

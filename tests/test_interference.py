@@ -17,7 +17,6 @@ from strainwave.cad.sections import (cs_local_geometry, cs_ring_section, deforme
                                      fs_tooth_outline)
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR
-from strainwave.profiles.analysis import analyze
 
 TOLERANCE = 5e-4            # the default interference tolerance, 0.5 um
 GEAR = REFERENCE_GEAR
@@ -25,8 +24,8 @@ ANGLES = np.radians(np.arange(0.0, 360.0, 4.0))      # 90 of the 720 default ang
 
 
 @pytest.fixture(scope="module")
-def setup():
-    analysis = analyze(GEAR)
+def setup(reference_analysis):
+    analysis = reference_analysis
     fs_dims = FlexsplineParams().resolve(GEAR)
     cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
     fs = fs_tooth_outline(GEAR)
