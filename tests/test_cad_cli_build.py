@@ -49,8 +49,9 @@ def test_out_must_be_a_folder(tmp_path):
 
 
 def test_a_failing_write_leaves_no_partial_files(tmp_path, monkeypatch, capsys):
-    """The STL writer fails after both STEP files were written: nothing of the run stays,
-    neither in a new folder nor in an existing one."""
+    """The STL writer fails after flexspline.step was written (and while the worker process
+    writes its tables and plots): nothing of the run stays. One build covers the cases: DIR's
+    missing parents and --picture's are removed again, a folder that existed keeps its file."""
     import strainwave.export.cad_files as cad_files
 
     def disk_full(*args, **kwargs):
@@ -58,13 +59,13 @@ def test_a_failing_write_leaves_no_partial_files(tmp_path, monkeypatch, capsys):
 
     monkeypatch.setattr(cad_files, "write_stl", disk_full)
     monkeypatch.chdir(tmp_path)
-    assert main(["build", "--out", "new/reference"]) == 2
-    assert "No space left on device" in capsys.readouterr().err
-    assert tree(tmp_path) == []
     (tmp_path / "kept").mkdir()
     (tmp_path / "kept" / "notes.txt").write_text("mine")
-    assert main(["build", "--out", "kept"]) == 2
+    assert main(["build", "--out", "kept/new/reference", "--picture",
+                 "pictures/parts.png"]) == 2
+    assert "No space left on device" in capsys.readouterr().err
     assert tree(tmp_path) == ["kept", "kept/notes.txt"]
+    assert (tmp_path / "kept" / "notes.txt").read_text() == "mine"
 
 
 def test_commit_into_an_existing_folder_replaces_only_its_own_files(tmp_path):
