@@ -22,7 +22,7 @@ __all__ = ["Check", "analysis_checks", "analysis_report", "render_html"]
 @dataclass(frozen=True)
 class Check:
     """One verified figure: ``value`` against ``limit`` (``value <= limit`` unless
-    ``at_least``), in ``unit``."""
+    ``at_least`` (>=) or ``exact`` (==)), in ``unit``."""
 
     name: str
     value: float
@@ -30,16 +30,22 @@ class Check:
     unit: str
     at_least: bool = False
     detail: str = ""
+    exact: bool = False
+
+    @property
+    def rule(self) -> str:
+        return "==" if self.exact else ">=" if self.at_least else "<="
 
     @property
     def passed(self) -> bool:
+        if self.exact:
+            return self.value == self.limit
         return self.value >= self.limit if self.at_least else self.value <= self.limit
 
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "value": float(self.value),
                 "tolerance": float(self.limit), "unit": self.unit,
-                "rule": ">=" if self.at_least else "<=", "passed": bool(self.passed),
-                "detail": self.detail}
+                "rule": self.rule, "passed": bool(self.passed), "detail": self.detail}
 
 
 def analysis_checks(analysis) -> list[Check]:

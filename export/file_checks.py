@@ -1,0 +1,280 @@
+"""The checks of the part files against their design, file by file (for ``strainwave
+verify``, :mod:`strainwave.export.verify`).
+
+Every figure is measured on the files (:mod:`strainwave.cad.part_files` reads them and cuts
+their sections, :mod:`strainwave.cad.file_geometry` measures the sections tooth by tooth) and
+compared with what the design says, computed from the design alone (:func:`design_figures`:
+the DCA flank, the conjugate CTP of the exact principle, the resolved part dimensions);
+nothing is rebuilt. A failing check's detail names the tooth and the figure.
+
+Per part (flexspline, circular spline):
+
+* ``<part>.step``: exactly one solid; valid (OCCT BRepCheck); lengths declared in mm; the
+  teeth counted on the mid-face section (crossings of the mid-depth circle); the tip and root
+  radius of every tooth; the face width of every tooth (a line along the axis through each
+  tooth); the flank of every tooth against the design as normal deviations: the FS against
+  the DCA profile, the CS against the conjugate profile (the active CTP points of the exact
+  principle, moved by the design's ``circular_spline.flank_offset``);
+* ``<part>.stl``: watertight, consistently wound and facing outwards; its mid-face section
+  within the design's chordal tolerance (``export.stl_tolerance``) of the STEP section; its
+  volume within chordal tolerance x area of the STEP solid's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .report import Check
+
+__all__ = ["VerifyTolerances", "DesignFigures", "design_figures", "PartSection",
+           "step_checks", "stl_checks", "tooth_name", "UM"]
+
+UM = 1e-3   # mm
+
+
+@dataclass(frozen=True)
+class VerifyTolerances:
+    """How close a file must be to its design (mm).
+
+    Attributes
+    ----------
+    radius : float
+        Tip and root radius of every tooth (1 um).
+    face_width : float
+        Axial length of every tooth (1 um).
+    flank : float
+        Normal deviation of every flank from the design's profile (1 um); the built CS flank
+        is a two-arc fit to the conjugate points, 0.1 um from them on the reference gear.
+    stl_rounding : float
+        Added to the chordal tolerance for the STL section: a binary STL stores float32,
+        2 nm at the CS outside (5 nm).
+    """
+
+    radius: float = 1e-3
+    face_width: float = 1e-3
+    flank: float = 1e-3
+    stl_rounding: float = 5e-6
+
+
+def _um(value: float) -> str:
+    return f"{value * 1e3:+.3f} um"
+
+
+@dataclass(frozen=True)
+class DesignFigures:
+    """What the design says about the part files, per part name (mm): tooth counts, tip
+    and root radii, face widths, the right flank of tooth (space) 0 in the gear frame
+    (the FS: the DCA profile on the ring; the CS: the active CTP points), the CS flank offset
+    and the STL chordal tolerance."""
+
+    teeth: dict[str, int]
+    tip: dict[str, float]
+    root: dict[str, float]
+    face_width: dict[str, float]
+    right_flank: dict[str, np.ndarray]
+    flank_offset: float
+    stl_tolerance: float
+
+
+def design_figures(design) -> DesignFigures:
+    """The design's figures for the files, from the design alone: it solves the exact
+    principle and fits the CS flank (about a second).
+
+    Raises
+    ------
+    DesignError
+        When the design cannot be solved, fitted or its parts cannot be made.
+    """
+    from strainwave.cad.outline import active_cs_flank, circular_spline_outline
+    from strainwave.cad.params import flexspline_root_radius, flexspline_tip_radius
+    from strainwave.profiles import DCAProfile
+
+    gear = design.gear
+    fs_dims = design.flexspline.resolve(gear)
+    cs_dims = design.circular_spline.resolve(gear, fs_dims)
+    active = active_cs_flank(gear, design.solver)
+    offset = design.circular_spline.flank_offset
+    cs_outline = circular_spline_outline(gear, active.flank.offset(offset), cs_dims)
+    profile = DCAProfile(gear.tooth)
+    fs_flank = profile.evaluate(np.linspace(0.0, profile.length, 400)).point \
+        + np.array([0.0, gear.neutral_radius])
+    return DesignFigures(
+        teeth={"flexspline": gear.flexspline_teeth, "circular_spline": gear.circular_spline_teeth},
+        tip={"flexspline": flexspline_tip_radius(gear), "circular_spline": cs_outline.tip_radius},
+        root={"flexspline": flexspline_root_radius(gear),
+              "circular_spline": cs_outline.root_radius},
+        face_width={"flexspline": fs_dims.face_width, "circular_spline": cs_dims.face_width},
+        right_flank={"flexspline": fs_flank,
+                     "circular_spline": np.vstack([active.concave_points, active.convex_points])},
+        flank_offset=offset, stl_tolerance=design.export.stl_tolerance)
+
+
+def tooth_name(part: str, tooth: int, side: int | None = None, z: int = 0) -> str:
+    """FS tooth j (right/left flank); for the CS the flank of space k belongs to CS tooth k
+    (the space's right flank) or k + 1 (its left flank)."""
+    if part == "flexspline":
+        return f"FS tooth {tooth}" + ("" if side is None else
+                                      f", {('right', 'left')[side]} flank")
+    if side is None:
+        return f"CS tooth {tooth}"
+    return f"CS tooth {(tooth + side) % z}, its flank on tooth space {tooth}"
+
+
+def _probe_points(part: str, teeth: int, radius: float) -> np.ndarray:
+    """One point per tooth at ``radius`` on the tooth's centre line (CS teeth lie half a
+    pitch clockwise of their spaces)."""
+    shift = 0.0 if part == "flexspline" else -0.5
+    angle = 2 * math.pi * (np.arange(teeth) + shift) / teeth
+    return radius * np.c_[-np.sin(angle), np.cos(angle)]
+
+
+def _worst(values: np.ndarray, design: float) -> tuple[int, float]:
+    """Index and size (mm) of the largest deviation from ``design``; inf where NaN."""
+    error = np.where(np.isnan(values), np.inf, np.abs(values - design))
+    k = int(np.argmax(error))
+    return k, float(error[k])
+
+
+@dataclass(frozen=True)
+class PartSection:
+    """A STEP part's mid-face section as the later checks need it: the section, its toothed
+    loop and the flank deviations of every tooth."""
+
+    section: Any
+    loop: np.ndarray
+    deviation: Any
+
+
+def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
+                 checks: list[Check], figures: dict[str, Any]) -> PartSection | None:
+    """The checks of one STEP file (appended to ``checks``); its section for the STL and
+    interference checks, None when it has no solid or no section could be cut."""
+    from strainwave.cad.file_geometry import count_teeth, flank_deviation, tooth_radii
+    from strainwave.cad.part_files import SectionError, axial_extents, section_loops
+
+    name, z = f"{part}.step", expected.teeth[part]
+    many = f"; the checks below use the largest, solid {step.main + 1}" \
+        if len(step.solids) > 1 else ""
+    checks.append(Check(f"{name}: solids in the file", len(step.solids), 1, "solids",
+                        exact=True, detail=f"volumes {[round(v, 4) for v in step.volumes]} "
+                                           f"mm^3{many}"))
+    if not step.solids:
+        return None
+    solid = step.solids[step.main]
+    checks.append(Check(f"{name}: the solid is valid (OCCT BRepCheck)",
+                        int(step.valid[step.main]), 1, "solids", at_least=True))
+    checks.append(Check(f"{name}: lengths in mm", int(step.length_units == ("millimetre",)),
+                        1, "files", at_least=True, detail="the file declares "
+                        + (", ".join(step.length_units) or "no length unit")))
+    tip, root, width = expected.tip[part], expected.root[part], expected.face_width[part]
+    mid_depth = 0.5 * (tip + root)
+    extents = axial_extents(solid, _probe_points(part, z, mid_depth))
+    widths = np.array([np.nan if e is None else e[1] - e[0] for e in extents])
+    k, error = _worst(widths, width)
+    found = "no material on its centre line" if np.isnan(widths[k]) else \
+        f"{widths[k]:.6f} mm ({_um(widths[k] - width)})"
+    checks.append(Check(f"{name}: face width of every tooth", error / UM, tol.face_width / UM,
+                        "um", detail=f"largest deviation at {tooth_name(part, k)}: {found}, "
+                                     f"design {width:.6f} mm (probed at r = {mid_depth:.4f} mm)"))
+    hit = [e for e in extents if e is not None]
+    figures["face_width_mm"] = [float(np.nanmin(widths)), float(np.nanmax(widths))] if hit \
+        else None
+    # The section in the middle of the teeth as the file has them.
+    z_mid = float(np.median([0.5 * (a + b) for a, b in hit])) if hit else 0.5 * width
+    try:
+        section = section_loops(solid, z_mid)
+    except SectionError as err:
+        checks.append(Check(f"{name}: a section at mid-face", 0, 1, "sections", at_least=True,
+                            detail=str(err)))
+        return None
+    ring = section.toothed()
+    loop = section.loops[ring]
+    counted = count_teeth(loop, mid_depth)
+    checks.append(Check(f"{name}: teeth counted on the section at z = {z_mid:.4f} mm",
+                        counted, z, "teeth", exact=True,
+                        detail=f"crossings of the circle r = {mid_depth:.4f} mm, two a tooth; "
+                               f"the design has {z}"))
+    radii = tooth_radii(loop, z, internal=part == "circular_spline")
+    for what, values, design_value in (("tip", radii.tip, tip), ("root", radii.root, root)):
+        k, error = _worst(values, design_value)
+        where = f"tooth space {k}" if what == "root" and part == "circular_spline" \
+            else tooth_name(part, k)
+        checks.append(Check(f"{name}: {what} radius of every tooth", error / UM,
+                            tol.radius / UM, "um",
+                            detail=f"largest deviation at {where}: {values[k]:.6f} mm "
+                                   f"({_um(values[k] - design_value)}), design "
+                                   f"{design_value:.6f} mm"))
+        figures[f"{what}_radius_mm"] = [float(np.nanmin(values)), float(np.nanmax(values))]
+    # The CS is made with the design's flank offset (> 0 into its material): expected there.
+    shift = expected.flank_offset if part == "circular_spline" else 0.0
+    deviation = flank_deviation(loop, not section.holes[ring], expected.right_flank[part],
+                                z).shifted(shift)
+    k, side, worst = deviation.largest()
+    profile = "the DCA profile" if part == "flexspline" else \
+        "the conjugate profile (the exact principle's active CTP)"
+    moved = f", moved by circular_spline.flank_offset = {shift / UM:g} um" if shift else ""
+    checks.append(Check(f"{name}: flank of every tooth against {profile}", abs(worst) / UM,
+                        tol.flank / UM, "um",
+                        detail=f"largest normal deviation at {tooth_name(part, k, side, z)}: "
+                               f"{_um(worst)}, "
+                               f"{'material added' if worst > 0 else 'material missing'}"
+                               f"{moved}; {deviation.points} design points per flank"))
+    figures.update(teeth=counted, section_z_mm=z_mid, section_edges=section.edge_types,
+                   flank_deviation_um=[float(deviation.worst.min() / UM),
+                                       float(deviation.worst.max() / UM)])
+    return PartSection(section=section, loop=loop, deviation=deviation)
+
+
+def stl_checks(part: str, mesh, step, cut: PartSection | None, expected: DesignFigures,
+               tol: VerifyTolerances, checks: list[Check], figures: dict[str, Any]) -> None:
+    """The checks of one STL file against the STEP file of the same part (appended to
+    ``checks``)."""
+    from strainwave.cad.file_geometry import LoopDistance, nearest_tooth
+    from strainwave.cad.part_files import stl_section_points
+
+    name = f"{part}.stl"
+    chordal = expected.stl_tolerance
+    closed = bool(mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0)
+    checks.append(Check(f"{name}: watertight, consistently wound, facing outwards",
+                        int(closed), 1, "meshes", at_least=True,
+                        detail=f"{len(mesh.faces)} triangles; watertight {mesh.is_watertight}, "
+                               f"winding consistent {mesh.is_winding_consistent}, volume "
+                               f"{mesh.volume:.4f} mm^3"))
+    figures.update(triangles=int(len(mesh.faces)), volume_mm3=float(mesh.volume),
+                   area_mm2=float(mesh.area))
+    if cut is not None:
+        points = stl_section_points(mesh, cut.section.z)
+        gap = np.full(len(points), np.inf)
+        for loop, hole in zip(cut.section.loops, cut.section.holes):
+            gap = np.minimum(gap, np.abs(LoopDistance(loop, not hole)(points)))
+        if len(points):
+            k = int(np.argmax(gap))
+            tooth = int(nearest_tooth(points[k], expected.teeth[part],
+                                      0.0 if part == "flexspline" else -0.5)[0])
+            where = (f"at ({points[k, 0]:.4f}, {points[k, 1]:.4f}) mm, "
+                     f"{tooth_name(part, tooth)}")
+            value = float(gap[k])
+        else:
+            where, value = "the STL has no facet at that height", math.inf
+        checks.append(Check(f"{name}: section at z = {cut.section.z:.4f} mm within the chordal "
+                            "tolerance of the STEP section", value / UM,
+                            (chordal + tol.stl_rounding) / UM, "um",
+                            detail=f"largest distance {where}; {len(points)} points; "
+                                   f"export.stl_tolerance = {chordal / UM:g} um + float32 "
+                                   f"rounding {tol.stl_rounding / UM:g} um"))
+        figures["section_deviation_um"] = value / UM
+    if step.solids:
+        exact = step.volumes[step.main]
+        bound = chordal * float(mesh.area)
+        checks.append(Check(f"{name}: volume against the STEP solid",
+                            abs(float(mesh.volume) - exact), bound, "mm^3",
+                            detail=f"{float(mesh.volume):.4f} mm^3 against {exact:.4f} mm^3 "
+                                   f"({float(mesh.volume) / exact - 1:+.2e}); bound: chordal "
+                                   f"tolerance x area {mesh.area:.1f} mm^2"))
+
+

@@ -1,0 +1,194 @@
+"""``strainwave verify``: the part files in a folder, as they are on disk, against a design.
+
+:func:`verify_parts` reads ``flexspline.step``, ``circular_spline.step`` and both STL files
+(and ``assembly.step`` when present), runs the file checks of
+:mod:`strainwave.export.file_checks`, and checks the pair: the 2D clearance sweep over one WG
+turn on the sections cut from the two STEP files (``check.angles``, ``check.principle``,
+``check.tolerance`` of the design). It writes nothing; the command prints the checks or a
+JSON object (:func:`result_to_dict`, the checks as ``report.json`` has them).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .file_checks import UM, VerifyTolerances
+from .progress import Progress
+from .report import Check
+
+__all__ = ["PART_NAMES", "REQUIRED_FILES", "ASSEMBLY_FILE", "ASSEMBLY_PRODUCTS",
+           "VerifyResult", "verify_parts", "result_to_dict", "check_lines"]
+
+#: The two parts, as their files are named.
+PART_NAMES = ("flexspline", "circular_spline")
+#: The files verify reads from the folder; all must be there.
+REQUIRED_FILES = tuple(f"{name}.{ext}" for name in PART_NAMES for ext in ("step", "stl"))
+#: Read and checked when present.
+ASSEMBLY_FILE = "assembly.step"
+#: The products an assembly.step of ``strainwave build`` holds (besides overlap_1, ...).
+ASSEMBLY_PRODUCTS = ("circular_spline", "flexspline_deformed")
+
+
+@dataclass
+class VerifyResult:
+    """The checks of one ``verify`` run and the figures behind them, per file."""
+
+    design: str
+    folder: Path
+    checks: list[Check]
+    figures: dict[str, Any] = field(default_factory=dict)
+    tolerances: VerifyTolerances = VerifyTolerances()
+
+    @property
+    def failed(self) -> list[Check]:
+        return [c for c in self.checks if not c.passed]
+
+
+def _most_material(cut) -> int:
+    """The tooth (space) whose flanks add the most material against the design."""
+    return int(np.argmax(cut.deviation.worst.max(axis=1)))
+
+
+def _interference_check(design, cuts: dict, progress: Progress,
+                        checks: list[Check], figures: dict[str, Any]) -> None:
+    """The 2D sweep on the files' sections: the FS tooth and the CS tooth space that add the
+    most material, each patterned around its ring."""
+    from strainwave.cad.file_geometry import sweep_file_sections
+
+    fs_cut, cs_cut = cuts["flexspline"], cuts["circular_spline"]
+    name = "interference: the files' teeth over one WG turn (2D sweep on their sections)"
+    if fs_cut is None or cs_cut is None:
+        checks.append(Check(name, 0, 1, "sections", at_least=True,
+                            detail="needs a mid-face section of both STEP solids"))
+        return
+    gear, params = design.gear, design.check
+    fs_tooth, cs_space = _most_material(fs_cut), _most_material(cs_cut)
+    outer = max(float(np.hypot(*loop.T).max()) for loop in cs_cut.section.loops)
+    angles = np.linspace(0.0, 2 * math.pi, params.angles, endpoint=False)
+    with progress.stage(f"2D clearance sweep on the files' sections, {params.angles} WG "
+                        f"angles") as bar:
+        try:
+            sweep = sweep_file_sections(gear, params.principle, fs_cut.loop, cs_cut.loop, outer,
+                                        fs_tooth, cs_space, angles, progress=bar)
+        except ValueError as err:
+            checks.append(Check(name, 0, 1, "sweeps", at_least=True,
+                                detail=f"the files' teeth cannot be taken apart: {err}"))
+            return
+    k = int(np.argmin(sweep.min_clearance))
+    depth = max(0.0, -float(sweep.min_clearance[k]))
+    fs_placed, cs_placed = sweep.clearance_pair[k]
+    checks.append(Check(
+        name, depth / UM, params.tolerance / UM, "um",
+        detail=f"deepest overlap {depth / UM:.3f} um (smallest clearance "
+               f"{sweep.min_clearance[k] / UM:+.3f} um) at WG {math.degrees(sweep.angles[k]):.2f}"
+               f" deg, FS tooth {fs_placed} against CS tooth {cs_placed}; {params.principle} "
+               f"deformation; the files' FS tooth {fs_tooth} and CS tooth space {cs_space} (the "
+               f"most material), each patterned around its ring"))
+    figures["interference"] = {
+        "angles": int(params.angles), "principle": params.principle,
+        "min_clearance_um": float(sweep.min_clearance[k] / UM),
+        "angle_deg": float(math.degrees(sweep.angles[k])), "fs_tooth": int(fs_placed),
+        "cs_tooth": int(cs_placed), "file_fs_tooth": fs_tooth, "file_cs_space": cs_space,
+        "tolerance_um": params.tolerance / UM}
+
+
+def _assembly_checks(path: Path, cs_step, checks: list[Check],
+                     figures: dict[str, Any]) -> None:
+    """assembly.step: it reads, holds the named products, and its circular spline is the
+    solid of circular_spline.step (same volume). The deformed FS in it is a picture for a
+    visual check (each tooth moved rigidly), not a part: it is not measured here."""
+    from strainwave.cad.part_files import PartFileError, read_step_products
+
+    name = ASSEMBLY_FILE
+    try:
+        products, parts = read_step_products(path, ("circular_spline",))
+    except PartFileError as err:
+        checks.append(Check(f"{name}: a readable STEP file", 0, 1, "files", at_least=True,
+                            detail=str(err)))
+        return
+    missing = [p for p in ASSEMBLY_PRODUCTS if p not in products]
+    overlaps = sum(p.startswith("overlap_") for p in products)
+    checks.append(Check(f"{name}: holds the products {', '.join(ASSEMBLY_PRODUCTS)}",
+                        len(missing), 0, "products",
+                        detail=f"products {list(products)}" + (f"; missing {missing}"
+                                                               if missing else "")))
+    figures[name] = {"products": list(products), "overlap_solids": overlaps}
+    cs = parts.get("circular_spline")
+    if cs is None or not cs.solids or cs_step is None or not cs_step.solids:
+        return
+    mine, theirs = cs.volumes[cs.main], cs_step.volumes[cs_step.main]
+    checks.append(Check(f"{name}: its circular_spline is the solid of circular_spline.step",
+                        abs(mine / theirs - 1.0), 1e-9, "ratio",
+                        detail=f"volume {mine:.6f} mm^3 against {theirs:.6f} mm^3; "
+                               f"{len(cs.solids)} solid(s), valid {all(cs.valid)}"))
+
+
+def verify_parts(design, folder: Path, progress: Progress,
+                 tolerances: VerifyTolerances = VerifyTolerances()) -> VerifyResult:
+    """Every check of the part files in ``folder`` against ``design``.
+
+    Raises
+    ------
+    PartFileError
+        When a required file is missing or cannot be read at all (bad input: exit 2).
+    DesignError
+        When the design cannot be solved or its parts cannot be made (exit 2).
+    """
+    from strainwave.cad.part_files import read_step, read_stl
+
+    from .file_checks import design_figures, step_checks, stl_checks
+
+    folder = Path(folder)
+    checks: list[Check] = []
+    figures: dict[str, Any] = {}
+    with progress.stage("solving the design: the conjugate profile, the part dimensions"):
+        expected = design_figures(design)
+    steps, cuts = {}, {}
+    for part in PART_NAMES:
+        with progress.stage(f"reading {part}.step, its section and teeth"):
+            steps[part] = read_step(folder / f"{part}.step")
+            figures[f"{part}.step"] = {}
+            cuts[part] = step_checks(part, steps[part], expected, tolerances, checks,
+                                     figures[f"{part}.step"])
+    for part in PART_NAMES:
+        with progress.stage(f"reading {part}.stl against {part}.step"):
+            mesh = read_stl(folder / f"{part}.stl")
+            figures[f"{part}.stl"] = {}
+            stl_checks(part, mesh, steps[part], cuts[part], expected, tolerances, checks,
+                       figures[f"{part}.stl"])
+    _interference_check(design, cuts, progress, checks, figures)
+    if (folder / ASSEMBLY_FILE).exists():
+        with progress.stage(f"reading {ASSEMBLY_FILE}"):
+            _assembly_checks(folder / ASSEMBLY_FILE, steps["circular_spline"], checks, figures)
+    return VerifyResult(design=design.name, folder=folder, checks=checks, figures=figures,
+                        tolerances=tolerances)
+
+
+def result_to_dict(result: VerifyResult) -> dict[str, Any]:
+    """The ``--json`` object: every check as report.json has them, the figures, the
+    tolerances (um)."""
+    tol = result.tolerances
+    return {"design": result.design, "parts": str(result.folder),
+            "passed": not result.failed,
+            "checks": [c.as_dict() for c in result.checks],
+            "failed": [c.name for c in result.failed],
+            "figures": result.figures,
+            "tolerances_um": {"radius": tol.radius / UM, "face_width": tol.face_width / UM,
+                              "flank": tol.flank / UM, "stl_rounding": tol.stl_rounding / UM}}
+
+
+def check_lines(checks: list[Check]) -> list[str]:
+    """One line a check: verdict, name, figure, rule, tolerance; the detail of a failure."""
+    lines = []
+    for c in checks:
+        lines.append(f"  {'pass' if c.passed else 'FAIL'}  {c.name}: {c.value:.6g} {c.rule} "
+                     f"{c.limit:g} {c.unit}")
+        if not c.passed and c.detail:
+            lines.append(f"        {c.detail}")
+    return lines
+
