@@ -94,8 +94,10 @@ def tooth_radii(loop: np.ndarray, teeth: int, internal: bool) -> ToothRadii:
 
 class LoopDistance:
     """Signed distance from points to a closed loop (n, 2; counter-clockwise, the first point
-    not repeated): the nearest vertex (k-d tree), then the two segments on either side of it,
-    cyclically (exact for a loop sampled densely against the distances).
+    not repeated): the segments on either side of the ``near`` nearest vertices (k-d tree),
+    cyclically. Exact when the loop is sampled densely against the distances; several
+    vertices, not one, because the spacing changes from edge to edge (a short edge has close
+    samples, and its nearest vertex need not end the nearest segment).
 
     ``material_left``: the material lies left of the loop (an outer boundary) rather than
     right of it (a hole); the distance is > 0 for points inside the material.
@@ -108,18 +110,20 @@ class LoopDistance:
     array([ 0.1, -0.2])
     """
 
-    def __init__(self, loop: np.ndarray, material_left: bool) -> None:
+    def __init__(self, loop: np.ndarray, material_left: bool, near: int = 4) -> None:
         self.loop = np.asarray(loop, dtype=float)
         self.material_left = material_left
+        self.near = min(near, len(self.loop))
         self.tree = cKDTree(self.loop)
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         n = len(self.loop)
-        _, nearest = self.tree.query(points)
+        _, nearest = self.tree.query(points, k=self.near)
+        nearest = nearest.reshape(len(points), -1)
         best = np.full(len(points), np.inf)
         side = np.zeros(len(points))
-        for start in (nearest - 1) % n, nearest:
+        for start in np.hstack([(nearest - 1) % n, nearest]).T:
             a, b = self.loop[start], self.loop[(start + 1) % n]
             chord = b - a
             along = np.clip(np.einsum("ij,ij->i", points - a, chord)
@@ -209,13 +213,27 @@ def fs_tooth_from_loop(loop: np.ndarray, teeth: int, tooth: int,
     return FSToothOutline(polygon=np.vstack([run, bottom]) - lift, working=working - lift)
 
 
-def cs_space_from_loop(loop: np.ndarray, teeth: int, space: int) -> np.ndarray:
+def cs_space_from_loop(loop: np.ndarray, teeth: int, space: int,
+                       spacing: float = 5e-4) -> np.ndarray:
     """CS tooth space ``space`` of the file's section loop, in the frame of space 0, from its
     left tip corner over the root to its right tip corner (the order
-    :func:`~strainwave.cad.interference.cs_local_geometry` takes)."""
+    :func:`~strainwave.cad.interference.cs_local_geometry` takes), every ``spacing`` mm or
+    closer: that check measures distances to the chords of its tip arcs, sampled this finely,
+    and to this outline's, so both must be (the points added lie on the loop's chords,
+    within 0.006 um of the file's edges for 5 um chords on a 0.5 mm arc)."""
     run = sector(loop, teeth, space)
     radius = np.hypot(run[:, 0], run[:, 1])
-    return _trimmed(run, radius > radius.min() + 1e-6)[::-1]
+    outline = _trimmed(run, radius > radius.min() + 1e-6)[::-1]
+    chords = np.hypot(*np.diff(outline, axis=0).T)
+    along = np.r_[0.0, np.cumsum(chords)]
+    fine = np.linspace(0.0, along[-1], max(int(np.ceil(along[-1] / spacing)), 1) + 1)
+    dense = np.c_[np.interp(fine, along, outline[:, 0]), np.interp(fine, along, outline[:, 1])]
+    # The loop's own points (the corners among them) stay exactly; an added point where one
+    # of them is goes.
+    position = np.r_[along, fine]
+    order = np.argsort(position, kind="stable")
+    keep = np.r_[True, np.diff(position[order]) > 1e-9]
+    return np.vstack([outline, dense])[order][keep]
 
 
 def sweep_file_sections(gear, principle: str, fs_loop: np.ndarray, cs_loop: np.ndarray,

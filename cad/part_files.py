@@ -48,7 +48,7 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS
 from scipy.spatial import cKDTree
 
-__all__ = ["PartFileError", "StepPart", "read_step", "read_step_products", "SectionLoops", "SectionError",
+__all__ = ["PartFileError", "StepPart", "StepFile", "read_step", "SectionLoops", "SectionError",
            "section_loops", "axial_extents", "read_stl", "stl_section_points", "polygon_area",
            "solid_volume"]
 
@@ -91,6 +91,12 @@ class StepPart:
     length_units: tuple[str, ...]
 
     @property
+    def in_mm(self) -> bool:
+        """Whether the file declares its lengths in millimetres (and nothing else)."""
+        return bool(self.length_units) and all(
+            unit.lower() in ("millimetre", "millimeter", "mm") for unit in self.length_units)
+
+    @property
     def main(self) -> int:
         """Index of the largest solid (the part, when a file holds more than one)."""
         return int(np.argmax(self.volumes))
@@ -126,47 +132,75 @@ def _sub_shapes(shape, kind) -> list:
     return found
 
 
-def _open_step(path: Path) -> STEPControl_Reader:
-    """A reader that has parsed ``path``, set to heal all but self-intersections."""
-    if not path.is_file():
-        raise PartFileError(f"{path.name}: no such file")
-    reader = STEPControl_Reader()
-    with _quiet_occt():
-        status = reader.ReadFile(str(path))
-    if status != IFSelect_ReturnStatus.IFSelect_RetDone:
-        raise PartFileError(f"{path.name}: not a readable STEP file (OCCT's parser "
-                            f"stops: {_truncation_hint(path)})")
-    fixes = DataMap_TCollection_AsciiString_TCollection_AsciiString()
-    for key in ("FixShape.FixSelfIntersectionMode", "FixShape.FixIntersectingWiresMode"):
-        fixes.Bind(TCollection_AsciiString(key), TCollection_AsciiString("0"))
-    reader.SetShapeFixParameters(fixes)
-    return reader
+class StepFile:
+    """A STEP file parsed by OCCT, not yet translated into shapes (that is the slow part):
+    opening one says whether it can be read at all.
 
+    Raises
+    ------
+    PartFileError
+        When the file is missing, empty, not STEP or truncated.
+    """
 
-def _step_part(path: Path, reader: STEPControl_Reader, roots: list[int] | None) -> StepPart:
-    """Transfer the roots (1-based; None: all) and gather their solids."""
-    with _quiet_occt():
-        try:
-            if roots is None:
-                reader.TransferRoots()
-            else:
-                reader.ClearShapes()        # OneShape: only the roots transferred now
-                for i in roots:
-                    reader.TransferRoot(i)
-            shape = reader.OneShape()
-        except Standard_Failure as err:
-            raise PartFileError(f"{path.name}: OCCT cannot translate its shapes: {err}") \
-                from None
-    if shape.IsNull():
-        raise PartFileError(f"{path.name}: a STEP file without any shape")
-    names = Sequence_TCollection_AsciiString()
-    reader.FileUnits(names, Sequence_TCollection_AsciiString(),
-                     Sequence_TCollection_AsciiString())
-    units = tuple(sorted({names.Value(i).ToCString() for i in range(1, names.Length() + 1)}))
-    solids = tuple(_sub_shapes(shape, TopAbs_SOLID))
-    return StepPart(path=path, solids=solids,
-                    valid=tuple(bool(BRepCheck_Analyzer(s).IsValid()) for s in solids),
-                    volumes=tuple(solid_volume(s) for s in solids), length_units=units)
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise PartFileError(f"{self.path.name}: no such file")
+        self._reader = STEPControl_Reader()
+        with _quiet_occt():
+            status = self._reader.ReadFile(str(self.path))
+        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
+            raise PartFileError(f"{self.path.name}: not a readable STEP file (OCCT's parser "
+                                f"stops: {_truncation_hint(self.path)})")
+        fixes = DataMap_TCollection_AsciiString_TCollection_AsciiString()
+        for key in ("FixShape.FixSelfIntersectionMode", "FixShape.FixIntersectingWiresMode"):
+            fixes.Bind(TCollection_AsciiString(key), TCollection_AsciiString("0"))
+        self._reader.SetShapeFixParameters(fixes)
+
+    @property
+    def products(self) -> tuple[str, ...]:
+        """The names of the file's top-level products ("" for a root that is none)."""
+        names = []
+        for i in range(1, self._reader.NbRootsForTransfer() + 1):
+            root = self._reader.RootForTransfer(i)
+            names.append(root.Formation().OfProduct().Name().ToCString()
+                         if isinstance(root, StepBasic_ProductDefinition) else "")
+        return tuple(names)
+
+    def part(self, product: str | None = None) -> StepPart:
+        """The solids of the whole file, or of the top-level product named ``product`` only
+        (an assembly's other products can be large).
+
+        Raises
+        ------
+        PartFileError
+            When OCCT cannot translate the file's shapes, or it has none (or no such
+            product).
+        """
+        reader, name = self._reader, self.path.name
+        with _quiet_occt():
+            try:
+                reader.ClearShapes()
+                if product is None:
+                    reader.TransferRoots()
+                elif product in self.products:
+                    reader.TransferRoot(self.products.index(product) + 1)
+                else:
+                    raise PartFileError(f"{name}: no product named {product!r}")
+                shape = reader.OneShape()
+            except Standard_Failure as err:
+                raise PartFileError(f"{name}: OCCT cannot translate its shapes: {err}") \
+                    from None
+        if shape.IsNull():
+            raise PartFileError(f"{name}: a STEP file without any shape")
+        names = Sequence_TCollection_AsciiString()
+        reader.FileUnits(names, Sequence_TCollection_AsciiString(),
+                         Sequence_TCollection_AsciiString())
+        units = tuple(sorted({names.Value(i).ToCString() for i in range(1, names.Length() + 1)}))
+        solids = tuple(_sub_shapes(shape, TopAbs_SOLID))
+        return StepPart(path=self.path, solids=solids,
+                        valid=tuple(bool(BRepCheck_Analyzer(s).IsValid()) for s in solids),
+                        volumes=tuple(solid_volume(s) for s in solids), length_units=units)
 
 
 def read_step(path: str | Path) -> StepPart:
@@ -177,33 +211,7 @@ def read_step(path: str | Path) -> StepPart:
     PartFileError
         When the file is missing, empty, not STEP, truncated, or holds no shape at all.
     """
-    path = Path(path)
-    return _step_part(path, _open_step(path), None)
-
-
-def read_step_products(path: str | Path, wanted: tuple[str, ...]) -> tuple[tuple[str, ...],
-                                                                         dict[str, StepPart]]:
-    """The names of a STEP file's top-level products, and the solids of the ``wanted`` ones
-    that it holds (only those are translated: an assembly's other products can be large).
-
-    Raises
-    ------
-    PartFileError
-        As :func:`read_step`.
-    """
-    path = Path(path)
-    reader = _open_step(path)
-    names = []
-    for i in range(1, reader.NbRootsForTransfer() + 1):
-        root = reader.RootForTransfer(i)
-        product = root.Formation().OfProduct() if isinstance(root, StepBasic_ProductDefinition) \
-            else None
-        names.append(product.Name().ToCString() if product is not None else "")
-    parts = {}
-    for name in wanted:
-        if name in names:
-            parts[name] = _step_part(path, reader, [names.index(name) + 1])
-    return tuple(names), parts
+    return StepFile(path).part()
 
 
 def _truncation_hint(path: Path) -> str:

@@ -168,7 +168,7 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
     solid = step.solids[step.main]
     checks.append(Check(f"{name}: the solid is valid (OCCT BRepCheck)",
                         int(step.valid[step.main]), 1, "solids", at_least=True))
-    checks.append(Check(f"{name}: lengths in mm", int(step.length_units == ("millimetre",)),
+    checks.append(Check(f"{name}: lengths in mm", int(step.in_mm),
                         1, "files", at_least=True, detail="the file declares "
                         + (", ".join(step.length_units) or "no length unit")))
     tip, root, width = expected.tip[part], expected.root[part], expected.face_width[part]

@@ -1,7 +1,8 @@
 """``strainwave verify``: the part files in a folder, as they are on disk, against a design.
 
-:func:`verify_parts` reads ``flexspline.step``, ``circular_spline.step`` and both STL files
-(and ``assembly.step`` when present), runs the file checks of
+:func:`open_part_files` opens ``flexspline.step``, ``circular_spline.step`` and both STL files
+(and ``assembly.step`` when present): a file that cannot be read at all is refused there,
+before any work. :func:`verify_parts` then runs the file checks of
 :mod:`strainwave.export.file_checks`, and checks the pair: the 2D clearance sweep over one WG
 turn on the sections cut from the two STEP files (``check.angles``, ``check.principle``,
 ``check.tolerance`` of the design). It writes nothing; the command prints the checks or a
@@ -22,7 +23,8 @@ from .progress import Progress
 from .report import Check
 
 __all__ = ["PART_NAMES", "REQUIRED_FILES", "ASSEMBLY_FILE", "ASSEMBLY_PRODUCTS",
-           "VerifyResult", "verify_parts", "result_to_dict", "check_lines"]
+           "VerifyResult", "PartFiles", "open_part_files", "verify_parts", "result_to_dict",
+           "check_lines"]
 
 #: The two parts, as their files are named.
 PART_NAMES = ("flexspline", "circular_spline")
@@ -97,76 +99,97 @@ def _interference_check(design, cuts: dict, progress: Progress,
         "tolerance_um": params.tolerance / UM}
 
 
-def _assembly_checks(path: Path, cs_step, checks: list[Check],
-                     figures: dict[str, Any]) -> None:
-    """assembly.step: it reads, holds the named products, and its circular spline is the
-    solid of circular_spline.step (same volume). The deformed FS in it is a picture for a
-    visual check (each tooth moved rigidly), not a part: it is not measured here."""
-    from strainwave.cad.part_files import PartFileError, read_step_products
+def _assembly_checks(assembly, cs_step, checks: list[Check], figures: dict[str, Any]) -> None:
+    """assembly.step: it holds the named products, and its circular spline is the solid of
+    circular_spline.step (same volume). The deformed FS in it is a picture for a visual check
+    (each tooth moved rigidly), not a part: it is not measured here."""
+    from strainwave.cad.part_files import PartFileError
 
     name = ASSEMBLY_FILE
-    try:
-        products, parts = read_step_products(path, ("circular_spline",))
-    except PartFileError as err:
-        checks.append(Check(f"{name}: a readable STEP file", 0, 1, "files", at_least=True,
-                            detail=str(err)))
-        return
+    products = assembly.products
     missing = [p for p in ASSEMBLY_PRODUCTS if p not in products]
-    overlaps = sum(p.startswith("overlap_") for p in products)
     checks.append(Check(f"{name}: holds the products {', '.join(ASSEMBLY_PRODUCTS)}",
                         len(missing), 0, "products",
                         detail=f"products {list(products)}" + (f"; missing {missing}"
                                                                if missing else "")))
-    figures[name] = {"products": list(products), "overlap_solids": overlaps}
-    cs = parts.get("circular_spline")
-    if cs is None or not cs.solids or cs_step is None or not cs_step.solids:
+    figures[name] = {"products": list(products),
+                     "overlap_solids": sum(p.startswith("overlap_") for p in products)}
+    if "circular_spline" not in products or not cs_step.solids:
         return
-    mine, theirs = cs.volumes[cs.main], cs_step.volumes[cs_step.main]
-    checks.append(Check(f"{name}: its circular_spline is the solid of circular_spline.step",
-                        abs(mine / theirs - 1.0), 1e-9, "ratio",
+    what = f"{name}: its circular_spline is the solid of circular_spline.step"
+    try:
+        cs = assembly.part("circular_spline")
+    except PartFileError as err:
+        checks.append(Check(what, 1.0, 1e-9, "ratio", detail=str(err)))
+        return
+    theirs = cs_step.volumes[cs_step.main]
+    mine = cs.volumes[cs.main] if cs.solids else 0.0
+    checks.append(Check(what, abs(mine / theirs - 1.0), 1e-9, "ratio",
                         detail=f"volume {mine:.6f} mm^3 against {theirs:.6f} mm^3; "
                                f"{len(cs.solids)} solid(s), valid {all(cs.valid)}"))
 
 
-def verify_parts(design, folder: Path, progress: Progress,
-                 tolerances: VerifyTolerances = VerifyTolerances()) -> VerifyResult:
-    """Every check of the part files in ``folder`` against ``design``.
+@dataclass
+class PartFiles:
+    """The part files of a folder, opened: the STEP files parsed (not yet translated), the
+    STL meshes read, ``assembly`` None when there is no assembly.step."""
+
+    folder: Path
+    steps: dict[str, Any]
+    meshes: dict[str, Any]
+    assembly: Any = None
+
+
+def open_part_files(folder: Path) -> PartFiles:
+    """Open every part file of ``folder`` (a second or two): whatever cannot be read at all
+    is refused here, before any work.
 
     Raises
     ------
     PartFileError
-        When a required file is missing or cannot be read at all (bad input: exit 2).
-    DesignError
-        When the design cannot be solved or its parts cannot be made (exit 2).
+        When a file is missing, empty, truncated or not of its format.
     """
-    from strainwave.cad.part_files import read_step, read_stl
-
-    from .file_checks import design_figures, step_checks, stl_checks
+    from strainwave.cad.part_files import StepFile, read_stl
 
     folder = Path(folder)
+    steps = {part: StepFile(folder / f"{part}.step") for part in PART_NAMES}
+    meshes = {part: read_stl(folder / f"{part}.stl") for part in PART_NAMES}
+    assembly = StepFile(folder / ASSEMBLY_FILE) if (folder / ASSEMBLY_FILE).exists() else None
+    return PartFiles(folder=folder, steps=steps, meshes=meshes, assembly=assembly)
+
+
+def verify_parts(design, expected, files: PartFiles, progress: Progress,
+                 tolerances: VerifyTolerances = VerifyTolerances()) -> VerifyResult:
+    """Every check of the opened part ``files`` against ``design``, whose figures
+    :func:`~strainwave.export.file_checks.design_figures` gives (``expected``).
+
+    Raises
+    ------
+    PartFileError
+        When OCCT cannot translate a parsed STEP file into shapes (bad input: exit 2).
+    """
+    from .file_checks import step_checks, stl_checks
+
     checks: list[Check] = []
     figures: dict[str, Any] = {}
-    with progress.stage("solving the design: the conjugate profile, the part dimensions"):
-        expected = design_figures(design)
     steps, cuts = {}, {}
     for part in PART_NAMES:
         with progress.stage(f"reading {part}.step, its section and teeth"):
-            steps[part] = read_step(folder / f"{part}.step")
+            steps[part] = files.steps[part].part()
             figures[f"{part}.step"] = {}
             cuts[part] = step_checks(part, steps[part], expected, tolerances, checks,
                                      figures[f"{part}.step"])
     for part in PART_NAMES:
-        with progress.stage(f"reading {part}.stl against {part}.step"):
-            mesh = read_stl(folder / f"{part}.stl")
+        with progress.stage(f"{part}.stl against {part}.step"):
             figures[f"{part}.stl"] = {}
-            stl_checks(part, mesh, steps[part], cuts[part], expected, tolerances, checks,
-                       figures[f"{part}.stl"])
+            stl_checks(part, files.meshes[part], steps[part], cuts[part], expected, tolerances,
+                       checks, figures[f"{part}.stl"])
     _interference_check(design, cuts, progress, checks, figures)
-    if (folder / ASSEMBLY_FILE).exists():
+    if files.assembly is not None:
         with progress.stage(f"reading {ASSEMBLY_FILE}"):
-            _assembly_checks(folder / ASSEMBLY_FILE, steps["circular_spline"], checks, figures)
-    return VerifyResult(design=design.name, folder=folder, checks=checks, figures=figures,
-                        tolerances=tolerances)
+            _assembly_checks(files.assembly, steps["circular_spline"], checks, figures)
+    return VerifyResult(design=design.name, folder=files.folder, checks=checks,
+                        figures=figures, tolerances=tolerances)
 
 
 def result_to_dict(result: VerifyResult) -> dict[str, Any]:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 from ..staging import target_problem
@@ -58,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
     from ..progress import Progress
     from ..verify import REQUIRED_FILES, check_lines, result_to_dict, verify_parts
 
+    started = time.perf_counter()
     design = read_design(args)
     folder: Path = args.parts
     if not folder.is_dir():
@@ -71,18 +73,29 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(problem)
     from strainwave.cad.part_files import PartFileError
 
-    progress = Progress("strainwave verify")
+    from ..file_checks import design_figures
+    from ..verify import open_part_files
+
+    # Everything that can refuse the run, before any progress line: files that cannot be
+    # read at all, a design that cannot be solved.
     try:
-        result = verify_parts(design, folder, progress)
+        files = open_part_files(folder)
     except PartFileError as err:
         raise InputError(f"--parts {str(folder)!r}: {err}") from None
+    try:
+        expected = design_figures(design)
     except DesignError as err:
         raise design_error(design, "verified against", err) from None
+    progress = Progress("strainwave verify")
+    try:
+        result = verify_parts(design, expected, files, progress)
+    except PartFileError as err:
+        raise InputError(f"--parts {str(folder)!r}: {err}") from None
     if args.junit is not None:
         from ..junit import write_junit
 
         try:
-            write_junit(args.junit, NAME, result.checks, progress.elapsed,
+            write_junit(args.junit, NAME, result.checks, time.perf_counter() - started,
                         {"design": design.name, "parts": str(folder)})
         except OSError as err:
             raise InputError(f"cannot write {str(args.junit)!r}: {err.strerror or err}") \
@@ -94,6 +107,6 @@ def run(args: argparse.Namespace) -> int:
         passed = len(result.checks) - len(result.failed)
         print(f"design: {design.name}; parts: {folder}/")
         print(f"verify: {passed} of {len(result.checks)} checks pass in "
-              f"{progress.elapsed:.1f} s")
+              f"{time.perf_counter() - started:.1f} s")
         print("\n".join(check_lines(result.checks)))
     return EXIT_CHECK_FAILED if result.failed else EXIT_OK
