@@ -30,8 +30,9 @@ from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepGProp import BRepGProp
-from OCP.collections import DataMap_TCollection_AsciiString_TCollection_AsciiString
-from OCP.collections import Sequence_TCollection_AsciiString
+from OCP.collections import (DataMap_TCollection_AsciiString_TCollection_AsciiString,
+                             IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher,
+                             Sequence_TCollection_AsciiString)
 from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.GeomAbs import GeomAbs_CurveType
 from OCP.GProp import GProp_GProps
@@ -44,7 +45,7 @@ from OCP.StepBasic import StepBasic_ProductDefinition
 from OCP.STEPControl import STEPControl_Reader
 from OCP.TCollection import TCollection_AsciiString
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_SOLID
-from OCP.TopExp import TopExp_Explorer
+from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS
 from scipy.spatial import cKDTree
 
@@ -75,7 +76,7 @@ class StepPart:
     path : Path
     solids : tuple of TopoDS_Shape
         Every solid in the file, in the file's order.
-    valid : tuple of bool
+    valid : tuple of bool (None: not checked)
         OCCT's BRepCheck verdict per solid.
     volumes : tuple of float
         Volume of each solid (mm^3).
@@ -86,7 +87,7 @@ class StepPart:
 
     path: Path
     solids: tuple
-    valid: tuple[bool, ...]
+    valid: tuple[bool | None, ...]
     volumes: tuple[float, ...]
     length_units: tuple[str, ...]
 
@@ -125,11 +126,10 @@ def solid_volume(shape) -> float:
 
 
 def _sub_shapes(shape, kind) -> list:
-    explorer, found = TopExp_Explorer(shape, kind), []
-    while explorer.More():
-        found.append(explorer.Current())
-        explorer.Next()
-    return found
+    """The distinct sub-shapes of one kind, in the order OCCT's map meets them."""
+    found = IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher()
+    TopExp.MapShapes_s(shape, kind, found)
+    return [found.FindKey(i) for i in range(1, found.Extent() + 1)]
 
 
 class StepFile:
@@ -167,9 +167,10 @@ class StepFile:
                          if isinstance(root, StepBasic_ProductDefinition) else "")
         return tuple(names)
 
-    def part(self, product: str | None = None) -> StepPart:
+    def part(self, product: str | None = None, validate: bool = True) -> StepPart:
         """The solids of the whole file, or of the top-level product named ``product`` only
-        (an assembly's other products can be large).
+        (an assembly's other products can be large); ``validate``: run BRepCheck on each
+        (else ``valid`` holds None: not checked).
 
         Raises
         ------
@@ -199,7 +200,8 @@ class StepFile:
         units = tuple(sorted({names.Value(i).ToCString() for i in range(1, names.Length() + 1)}))
         solids = tuple(_sub_shapes(shape, TopAbs_SOLID))
         return StepPart(path=self.path, solids=solids,
-                        valid=tuple(bool(BRepCheck_Analyzer(s).IsValid()) for s in solids),
+                        valid=tuple(bool(BRepCheck_Analyzer(s).IsValid()) if validate else None
+                                    for s in solids),
                         volumes=tuple(solid_volume(s) for s in solids), length_units=units)
 
 

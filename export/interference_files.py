@@ -20,7 +20,11 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["CSV_COLUMNS", "check_to_dict", "write_interference_csv", "AssemblyFile",
+import numpy as np
+
+from .report import Check
+
+__all__ = ["CSV_COLUMNS", "interference_verdict", "check_to_dict", "write_interference_csv", "AssemblyFile",
            "write_interference_assembly", "CS_COLOUR", "FS_COLOUR", "OVERLAP_COLOUR"]
 
 CSV_COLUMNS = ("wg_angle_deg", "overlap_area_mm2", "overlap_volume_mm3", "min_clearance_um",
@@ -98,6 +102,22 @@ def write_interference_assembly(design, report, path: str | Path, angle: float |
     products += [(solid, f"overlap_{i}", OVERLAP_COLOUR) for i, solid in enumerate(solids, 1)]
     write_assembly_step(products, path, "assembly")
     return AssemblyFile(path=Path(path), angle=theta, overlaps=len(solids))
+
+
+def interference_verdict(report) -> Check:
+    """The check's verdict as a :class:`~strainwave.export.report.Check` (um): the deepest
+    overlap over the sweep against the tolerance, naming the tooth pair and the WG angle."""
+    sweep = report.sweep
+    k = int(np.argmin(sweep.min_clearance))
+    fs_tooth, cs_tooth = sweep.clearance_pair[k]
+    depth_um = max(0.0, -float(sweep.min_clearance[k]) * 1e3)
+    return Check(f"interference: deepest FS/CS overlap over one WG turn ({report.principle} "
+                 f"deformation, {len(sweep.angles)} angles)", depth_um, report.tolerance * 1e3,
+                 "um", detail=f"smallest signed clearance of all tooth pairs "
+                              f"{sweep.min_clearance[k] * 1e3:+.3f} um, FS tooth {fs_tooth} "
+                              f"against CS tooth {cs_tooth} at WG "
+                              f"{math.degrees(sweep.angles[k]):.2f} deg; deeper than the "
+                              "tolerance is interference")
 
 
 def check_to_dict(report) -> dict:

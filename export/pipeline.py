@@ -160,8 +160,8 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         from strainwave.cad.solids import build_circular_spline, build_flexspline
 
         from .cad_files import write_step, write_stl
-        from .interference_files import (check_to_dict, write_interference_assembly,
-                                         write_interference_csv)
+        from .interference_files import (check_to_dict, interference_verdict,
+                                         write_interference_assembly, write_interference_csv)
     fs_dims = design.flexspline.resolve(gear)
     cs_dims = design.circular_spline.resolve(gear, fs_dims)
     flank = analysis.flanks["exact"].offset(design.circular_spline.flank_offset)
@@ -235,12 +235,7 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
         checks.append(Check(f"{part.name}: STL volume against the B-rep",
                             abs(mesh["volume_mm3"] / volume - 1.0), 1e-3, "ratio",
                             detail="facets inside the arcs by at most the chordal tolerance"))
-    depth_um = max(0.0, -float(np.min(check.sweep.min_clearance)) * 1e3)
-    checks.append(Check(f"interference: deepest FS/CS overlap over one WG turn "
-                        f"({check.principle} deformation, {len(check.sweep.angles)} angles)",
-                        depth_um, check.tolerance * 1e3, "um",
-                        detail="smallest signed clearance of all tooth pairs; deeper than "
-                               "the tolerance is interference"))
+    checks.append(interference_verdict(check))
 
     from .report import analysis_checks
 

@@ -52,8 +52,10 @@ def reference_build(tmp_path_factory):
     root = tmp_path_factory.mktemp("reference-build")
     out, picture = root / "out" / "reference", root / "pictures" / "parts.png"
     started = time.perf_counter()
+    # --junit beside the output folder: tests/test_verify.py validates it.
     done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--out",
-                           str(out), "--picture", str(picture)], capture_output=True,
+                           str(out), "--picture", str(picture), "--junit",
+                           str(out.parent / "build-junit.xml")], capture_output=True,
                           text=True, timeout=600)
     seconds = time.perf_counter() - started
     assert done.returncode == 0, done.stderr[-3000:]

@@ -325,13 +325,20 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
                                                                "flexspline_deformed"]
 
 
-def test_check_cli_thicker_cs_interferes():
+def test_check_cli_thicker_cs_interferes(tmp_path):
     import json
 
-    done = _check_cli("--json", "--angles", "12", "--set", "circular_spline.flank_offset=-0.005")
-    assert done.returncode == 0, done.stderr
+    from junit_schema import validate_junit
+
+    junit = tmp_path / "check.xml"
+    done = _check_cli("--json", "--angles", "12", "--set", "circular_spline.flank_offset=-0.005",
+                      "--junit", str(junit))
+    assert done.returncode == 3, done.stderr            # completed, a check failed
     d = json.loads(done.stdout)
     assert d["interference"] is True
+    result = validate_junit(junit)
+    assert result.passes == [] and len(result.failures) == 1
+    assert "FS tooth" in junit.read_text() and "CS tooth" in junit.read_text()
     assert all(c < -4.0 for c in d["min_clearance_um"])
     assert d["worst"]["overlap_volume_mm3"] == pytest.approx(d["worst"]["overlap_area_mm2"]
                                                              * d["face_width_mm"], rel=0.02)

@@ -166,11 +166,15 @@ def run_build(candidate: Candidate, workdir: Path, angles: int) -> Outcome:
         raise AssertionError(f"hang: no exit within {TIMEOUT_S} s") from None
     seconds = time.perf_counter() - start
     assert "Traceback" not in stderr, f"traceback (exit {process.returncode}):\n{stderr}"
-    assert process.returncode in (0, 2), \
+    assert process.returncode in (0, 2, 3), \
         f"exit code {process.returncode}\nstderr tail:\n{stderr[-3000:]}"
     if process.returncode == 2:
         return _check_refusal(stderr, design_file, workdir, seconds)
-    return _check_build(out, angles, seconds)
+    outcome = _check_build(out, angles, seconds)
+    # 3: built, every file written, and a check failed; 0: every check passed.
+    assert (process.returncode == 3) == bool(outcome.failed_checks), \
+        f"exit code {process.returncode} with failed checks {outcome.failed_checks}"
+    return outcome
 
 
 class LateRefusal(AssertionError):

@@ -19,97 +19,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bad_parts import (parts_folder, write_offset_circular_spline, write_other_flexspline,
+                       write_scaled_stl, write_truncated, write_two_solids,
+                       write_without_tooth_zero)
 from cli_runner import run_cli
+from junit_schema import validate_junit
 
-from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.export.design import load_design
 from strainwave.export.file_checks import (UM, VerifyTolerances, design_figures, step_checks,
                                            stl_checks)
-from strainwave.export.verify import REQUIRED_FILES
 from strainwave.profiles import REFERENCE_GEAR
 
-from junit_schema import validate_junit
-
 GEAR = REFERENCE_GEAR
-
-
-# -- the bad files ---------------------------------------------------------------------------
-
-def write_offset_circular_spline(path: Path, offset: float = -0.005) -> Path:
-    """The reference CS built with circular_spline.flank_offset = offset (mm)."""
-    from strainwave.cad.outline import active_cs_flank
-    from strainwave.cad.solids import build_circular_spline
-    from strainwave.export.cad_files import write_step
-
-    fs = FlexsplineParams().resolve(GEAR)
-    cs = CircularSplineParams(flank_offset=offset).resolve(GEAR, fs)
-    part = build_circular_spline(GEAR, active_cs_flank(GEAR).flank.offset(offset), cs)
-    return write_step(part.solid, path, "circular_spline")
-
-
-def write_other_flexspline(path: Path, module: float = 0.32) -> Path:
-    """The flexspline of another design: the reference gear with another module (as a bare
-    toothed ring, the cheapest to build: the checks measure the teeth)."""
-    from strainwave.cad.solids import build_flexspline
-    from strainwave.export.cad_files import write_step
-
-    gear = load_design(overrides=[f"gear.module={module}"]).gear
-    dims = FlexsplineParams(shape="ring").resolve(gear)
-    return write_step(build_flexspline(gear, dims).solid, path, "flexspline")
-
-
-def write_without_tooth_zero(solid, path: Path) -> Path:
-    """The good flexspline solid with FS tooth 0 (on +Y) cut away 10 um above the root
-    circle: 159 teeth."""
-    from build123d import Box, Pos
-    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
-
-    from strainwave.export.cad_files import write_step
-
-    root = GEAR.neutral_radius + GEAR.tooth.root_distance
-    box = Pos(0.0, root + 0.01 + 0.5, 4.0) * Box(0.9, 1.0, 20.0)      # x +-0.45, y up to +1
-    cut = BRepAlgoAPI_Cut(solid, box.wrapped)
-    assert cut.IsDone()
-    return write_step(cut.Shape(), path, "flexspline")
-
-
-def write_two_solids(solid, path: Path) -> Path:
-    """The good part's solid and a stray 1 mm cube 100 mm aside, in one file."""
-    from build123d import Box, Pos
-    from OCP.BRep import BRep_Builder
-    from OCP.TopoDS import TopoDS_Compound
-
-    from strainwave.export.cad_files import write_step
-
-    both, builder = TopoDS_Compound(), BRep_Builder()
-    builder.MakeCompound(both)
-    builder.Add(both, solid)
-    builder.Add(both, (Pos(100.0, 0.0, 0.0) * Box(1.0, 1.0, 1.0)).wrapped)
-    return write_step(both, path, path.stem)
-
-
-def write_scaled_stl(good: Path, path: Path, factor: float = 1.001) -> Path:
-    import trimesh
-
-    mesh = trimesh.load_mesh(good)
-    mesh.apply_scale(factor)
-    mesh.export(path, file_type="stl")
-    return path
-
-
-def write_truncated(good: Path, path: Path) -> Path:
-    data = good.read_bytes()
-    path.write_bytes(data[:len(data) // 2])
-    return path
-
-
-def parts_folder(good: Path, folder: Path, **replaced: Path) -> Path:
-    """A parts folder: links to the good files, ``replaced`` ones (name -> file) swapped."""
-    folder.mkdir()
-    for name in REQUIRED_FILES:
-        source = replaced.get(name.replace(".", "_"), good / name)
-        os.symlink(source.absolute(), folder / name)
-    return folder
 
 
 # -- fixtures --------------------------------------------------------------------------------
@@ -341,11 +262,23 @@ def test_bad_options_are_one_line_and_exit_2(tmp_path, good, case):
             "junit-is-a-folder": "is a folder"}[case] in message
 
 
-def test_help_states_the_exit_codes():
-    done = run_cli("verify", "--help")
+@pytest.mark.parametrize("command", ["verify", "build", "check"])
+def test_help_states_the_exit_codes(command):
+    done = run_cli(command, "--help")
     assert done.returncode == 0
     text = " ".join(done.stdout.split())
-    assert "0 every check passes, 3 a check fails, 2 bad input, 130 interrupted" in text
+    assert ("Exit codes: 0 every check passes, 3 the run completed but a check failed, 2 bad "
+            "input, 130 interrupted.") in text
+    assert "--junit FILE" in text
+    assert ("--no-fail-on-check" in text) == (command == "build")
+
+
+def test_the_reference_builds_junit_file_lists_every_check(good):
+    """The session's reference build ran with --junit (tests/conftest.py)."""
+    report = json.loads((good / "report.json").read_text())
+    result = validate_junit(good.parent / "build-junit.xml")
+    assert result.failures == []
+    assert result.passes == [c["name"] for c in report["checks"]]
 
 
 def test_sweep_on_the_files_sections_sees_a_5um_thicker_cs(good_steps, good_fs, offset_cs):

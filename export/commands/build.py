@@ -13,7 +13,9 @@ is interrupted leaves the previous output untouched. Staging folders of runs tha
 (SIGKILL: nothing can clean up) are removed by the next run once their process is gone. Bad
 input (design keys, part dimensions that do not fit, a flank that cannot be synthesised, an
 unusable DIR) exits with code 2 and one line on stderr before any work starts; progress goes
-to stderr, the summary to stdout.
+to stderr, the summary to stdout. A build that completes but fails a check (interference,
+say) writes everything and exits with code 3 (0 with ``--no-fail-on-check``); ``--junit FILE``
+writes every check as JUnit XML.
 """
 
 from __future__ import annotations
@@ -29,15 +31,16 @@ import numpy as np
 
 from ..staging import (apply_umask, missing_parents, remove_stale_staging, staged_folder,
                        staging_prefix, target_problem)
-from .common import (InputError, add_design_arguments, check_folder_option, design_error,
-                     read_design)
+from .common import (EXIT_CHECK_FAILED, EXIT_CODES, EXIT_OK, InputError, add_design_arguments,
+                     add_junit_argument, check_folder_option, design_error, junit_problem,
+                     read_design, write_junit_option)
 
 NAME = "build"
 HELP = "the whole pipeline: solve, analyse, solids, interference check, exports, report"
 DESCRIPTION = ("Solve and analyse a design (the paper's reference gear without a file), build "
                "the flexspline and circular spline, check them for interference over one WG "
                "turn, and write STEP, STL, CSV, PNG, report.json and report.html into one "
-               "folder.")
+               "folder; a failed check still writes everything. " + EXIT_CODES)
 
 #: The part files, in the order the command writes them.
 PART_FILES = ("flexspline.step", "flexspline.stl", "circular_spline.step",
@@ -50,6 +53,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output folder (default: out/<design name>/)")
     parser.add_argument("--picture", type=Path, metavar="PNG",
                         help="also copy the picture of both parts (parts.png) to this PNG")
+    add_junit_argument(parser)
+    parser.add_argument("--no-fail-on-check", action="store_true",
+                        help="exit 0 when the build completes even if a check fails (the "
+                             "files are written either way)")
 
 
 def _validate(design) -> None:
@@ -92,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
             problem = f"--picture {str(args.picture)!r}: is a folder"
         else:
             problem = target_problem(args.picture, "--picture")
-    if problem:
+    if problem or (problem := junit_problem(args.junit)):
         raise InputError(problem)
     try:
         _validate(design)
@@ -130,8 +137,12 @@ def run(args: argparse.Namespace) -> int:
         if picture_tmp is not None and picture_tmp.exists():
             picture_tmp.unlink()
 
+    write_junit_option(args.junit, NAME, result.checks, progress.elapsed,
+                       {"design": design.name, "out": str(out)})
     print(_summary(design.name, out, result, progress.elapsed))
-    return 0
+    if result.failed and not args.no_fail_on_check:
+        return EXIT_CHECK_FAILED
+    return EXIT_OK
 
 
 def _summary(name: str, out: Path, result, seconds: float) -> str:
@@ -158,7 +169,6 @@ def _summary(name: str, out: Path, result, seconds: float) -> str:
         f"checks: {len(result.checks) - len(failed)} of {len(result.checks)} pass",
     ]
     for c in result.checks:
-        rule = ">=" if c.at_least else "<="
-        lines.append(f"  {'pass' if c.passed else 'FAIL'}  {c.name}: {c.value:.6g} {rule} "
+        lines.append(f"  {'pass' if c.passed else 'FAIL'}  {c.name}: {c.value:.6g} {c.rule} "
                      f"{c.limit:g} {c.unit}")
     return "\n".join(lines)

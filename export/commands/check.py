@@ -3,7 +3,9 @@
 With ``--out DIR`` it also writes ``interference.csv`` and ``assembly.step`` into DIR
 (:mod:`strainwave.export.interference_files`), atomically: both are made in a temporary folder
 beside DIR, which is then renamed to DIR (or, when DIR exists, each file is renamed into it),
-so a failed or interrupted run leaves nothing behind.
+so a failed or interrupted run leaves nothing behind. It exits with code 3 when it finds
+interference (the files are written either way); ``--junit FILE`` writes the verdict as JUnit
+XML.
 """
 
 from __future__ import annotations
@@ -13,13 +15,15 @@ import dataclasses
 import json
 import math
 import sys
+import time
 from pathlib import Path
 
 from strainwave.profiles import KEYS, PRINCIPLES, ParameterError
 
 from ..staging import staged_folder, target_problem
-from .common import (InputError, add_design_arguments, check_folder_option, design_error,
-                     read_design)
+from .common import (EXIT_CHECK_FAILED, EXIT_CODES, EXIT_OK, InputError, add_design_arguments,
+                     add_junit_argument, check_folder_option, design_error, junit_problem,
+                     read_design, write_junit_option)
 
 #: The files ``--out`` writes.
 OUT_FILES = ("interference.csv", "assembly.step")
@@ -31,7 +35,8 @@ DESCRIPTION = ("Place every FS tooth by the deformation model at sampled WG angl
                "clearance per angle, 3D overlap volumes on the meshes of the built parts, and the "
                f"verdict against the design's tolerance (check.tolerance, default "
                f"{KEYS['check.tolerance'].default * 1e3:g} um). With "
-               "--out DIR also interference.csv and assembly.step (FreeCAD).")
+               "--out DIR also interference.csv and assembly.step (FreeCAD). Interference is "
+               "a failed check: " + EXIT_CODES)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -45,6 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also write interference.csv and assembly.step into DIR")
     parser.add_argument("--assembly-angle", type=float, metavar="DEG",
                         help="WG angle of the FS in assembly.step (default: the worst angle)")
+    add_junit_argument(parser)
 
 
 def _progress(done: int, total: int) -> None:
@@ -65,6 +71,7 @@ def _output_problem(out: Path) -> str | None:
 def run(args: argparse.Namespace) -> int:
     from strainwave.profiles import DesignError
 
+    started = time.perf_counter()
     design = read_design(args)
     if args.angles is not None:
         try:
@@ -79,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"--assembly-angle {args.assembly_angle}: must be a finite "
                              "angle in degrees")
     if args.out is not None and (problem := _output_problem(args.out)):
+        raise InputError(problem)
+    if problem := junit_problem(args.junit):
         raise InputError(problem)
     angles = None
     if args.angles is not None:
@@ -96,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
                                     export_params=design.export)
     except DesignError as err:
         raise design_error(design, "checked", err) from None
-    from ..interference_files import check_to_dict
+    from ..interference_files import check_to_dict, interference_verdict
 
     data = check_to_dict(report)
     assembly = None
@@ -129,7 +138,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {', '.join(OUT_FILES)} into {args.out}/ (assembly at WG "
                   f"{math.degrees(assembly.angle):.2f} deg, {assembly.overlaps} overlap "
                   f"solid{'s' if assembly.overlaps != 1 else ''})")
-    return 0
+    verdict_check = interference_verdict(report)
+    write_junit_option(args.junit, NAME, [verdict_check], time.perf_counter() - started,
+                       {"design": design.name})
+    return EXIT_CHECK_FAILED if not verdict_check.passed else EXIT_OK
 
 
 def _write_outputs(design, report, parts, out: Path, theta: float | None):

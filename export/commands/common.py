@@ -11,8 +11,9 @@ if TYPE_CHECKING:
     from ..design import Design
 
 __all__ = ["InputError", "fail", "add_design_arguments", "read_design", "check_folder_option",
-           "design_error", "conjugation_keys", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED",
-           "EXIT_INTERRUPTED"]
+           "design_error", "conjugation_keys", "add_junit_argument", "junit_problem",
+           "write_junit_option", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED",
+           "EXIT_INTERRUPTED", "EXIT_CODES"]
 
 #: Exit codes of every command, for scripts and CI pipelines.
 EXIT_OK = 0
@@ -22,6 +23,10 @@ EXIT_BAD_INPUT = 2
 EXIT_CHECK_FAILED = 3
 #: Interrupted (Ctrl-C, SIGTERM): nothing of the run is left.
 EXIT_INTERRUPTED = 130
+#: The exit codes in words, for --help.
+EXIT_CODES = (f"Exit codes: {EXIT_OK} every check passes, {EXIT_CHECK_FAILED} the run completed "
+              f"but a check failed, {EXIT_BAD_INPUT} bad input, {EXIT_INTERRUPTED} "
+              "interrupted.")
 
 
 class InputError(Exception):
@@ -96,3 +101,34 @@ def conjugation_keys(design: "Design") -> str:
              and k.name in mapping[k.section]]
     return (" and ".join(f"the [{s}] keys" for s in sections)
             + (" with " if sections and named else "") + ", ".join(named))
+
+
+def add_junit_argument(parser: argparse.ArgumentParser) -> None:
+    """--junit FILE: the run's checks as JUnit XML, for the test views of CI servers."""
+    parser.add_argument("--junit", type=Path, metavar="FILE",
+                        help="also write the checks as JUnit XML (one testcase per check)")
+
+
+def junit_problem(path: Path | None) -> str | None:
+    """Why the ``--junit`` file cannot be written (None when it can)."""
+    from ..staging import target_problem
+
+    if path is None:
+        return None
+    if path.is_dir():
+        return f"--junit {str(path)!r}: is a folder"
+    return target_problem(path, "--junit")
+
+
+def write_junit_option(path: Path | None, command: str, checks, seconds: float,
+                       properties: dict[str, str]) -> None:
+    """Write the ``--junit`` file when one was asked for (atomically); InputError when it
+    cannot be written."""
+    if path is None:
+        return
+    from ..junit import write_junit
+
+    try:
+        write_junit(path, command, checks, seconds, properties)
+    except OSError as err:
+        raise InputError(f"cannot write {str(path)!r}: {err.strerror or err}") from None

@@ -20,9 +20,9 @@ import sys
 import time
 from pathlib import Path
 
-from ..staging import target_problem
-from .common import (EXIT_CHECK_FAILED, EXIT_OK, InputError, add_design_arguments,
-                     design_error, read_design)
+from .common import (EXIT_CHECK_FAILED, EXIT_CODES, EXIT_OK, InputError, add_design_arguments,
+                     add_junit_argument, design_error, junit_problem, read_design,
+                     write_junit_option)
 
 NAME = "verify"
 HELP = "check part files on disk against their design (for CI): exit 3 when a check fails"
@@ -30,8 +30,7 @@ DESCRIPTION = ("Read flexspline.step, circular_spline.step, their STL files (and
                "when present) from --parts DIR and check them against the design: one valid "
                "solid per STEP file in mm, teeth counted on a section, the tip and root radius, "
                "face width and flank of every tooth, the STL meshes against the STEP solids, "
-               "and the files' own teeth for interference over one WG turn. Exit codes: 0 "
-               "every check passes, 3 a check fails, 2 bad input, 130 interrupted.")
+               "and the files' own teeth for interference over one WG turn. " + EXIT_CODES)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,17 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the folder of the part files (e.g. a build's output folder)")
     parser.add_argument("--json", action="store_true",
                         help="print every check as one JSON object to stdout")
-    parser.add_argument("--junit", type=Path, metavar="FILE",
-                        help="also write the checks as JUnit XML (one testcase per check)")
-
-
-def junit_problem(path: Path | None) -> str | None:
-    """Why the ``--junit`` file cannot be written (None when it can)."""
-    if path is None:
-        return None
-    if path.is_dir():
-        return f"--junit {str(path)!r}: is a folder"
-    return target_problem(path, "--junit")
+    add_junit_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -91,15 +80,8 @@ def run(args: argparse.Namespace) -> int:
         result = verify_parts(design, expected, files, progress)
     except PartFileError as err:
         raise InputError(f"--parts {str(folder)!r}: {err}") from None
-    if args.junit is not None:
-        from ..junit import write_junit
-
-        try:
-            write_junit(args.junit, NAME, result.checks, time.perf_counter() - started,
-                        {"design": design.name, "parts": str(folder)})
-        except OSError as err:
-            raise InputError(f"cannot write {str(args.junit)!r}: {err.strerror or err}") \
-                from None
+    write_junit_option(args.junit, NAME, result.checks, time.perf_counter() - started,
+                       {"design": design.name, "parts": str(folder)})
     if args.json:
         json.dump(result_to_dict(result), sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
