@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -134,10 +133,17 @@ def _probe_points(part: str, teeth: int, radius: float) -> np.ndarray:
 
 
 def _worst(values: np.ndarray, design: float) -> tuple[int, float]:
-    """Index and size (mm) of the largest deviation from ``design``; inf where NaN."""
-    error = np.where(np.isnan(values), np.inf, np.abs(values - design))
+    """Index and size (mm) of the largest deviation from ``design``; a NaN (nothing there to
+    measure) deviates by the whole design value."""
+    error = np.where(np.isnan(values), abs(design), np.abs(values - design))
     k = int(np.argmax(error))
     return k, float(error[k])
+
+
+def _span(values: np.ndarray) -> list[float] | None:
+    """[smallest, largest] of the measured values (mm), None when none was measured."""
+    measured = values[~np.isnan(values)]
+    return [float(measured.min()), float(measured.max())] if measured.size else None
 
 
 @dataclass(frozen=True)
@@ -182,8 +188,7 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
                         "um", detail=f"largest deviation at {tooth_name(part, k)}: {found}, "
                                      f"design {width:.6f} mm (probed at r = {mid_depth:.4f} mm)"))
     hit = [e for e in extents if e is not None]
-    figures["face_width_mm"] = [float(np.nanmin(widths)), float(np.nanmax(widths))] if hit \
-        else None
+    figures["face_width_mm"] = _span(widths)
     # The section in the middle of the teeth as the file has them.
     z_mid = float(np.median([0.5 * (a + b) for a, b in hit])) if hit else 0.5 * width
     try:
@@ -204,12 +209,13 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
         k, error = _worst(values, design_value)
         where = f"tooth space {k}" if what == "root" and part == "circular_spline" \
             else tooth_name(part, k)
+        found = "no point of the section in its sector" if np.isnan(values[k]) else \
+            f"{values[k]:.6f} mm ({_um(values[k] - design_value)})"
         checks.append(Check(f"{name}: {what} radius of every tooth", error / UM,
                             tol.radius / UM, "um",
-                            detail=f"largest deviation at {where}: {values[k]:.6f} mm "
-                                   f"({_um(values[k] - design_value)}), design "
+                            detail=f"largest deviation at {where}: {found}, design "
                                    f"{design_value:.6f} mm"))
-        figures[f"{what}_radius_mm"] = [float(np.nanmin(values)), float(np.nanmax(values))]
+        figures[f"{what}_radius_mm"] = _span(values)
     # The CS is made with the design's flank offset (> 0 into its material): expected there.
     shift = expected.flank_offset if part == "circular_spline" else 0.0
     deviation = flank_deviation(loop, not section.holes[ring], expected.right_flank[part],
@@ -260,7 +266,9 @@ def stl_checks(part: str, mesh, step, cut: PartSection | None, expected: DesignF
                      f"{tooth_name(part, tooth)}")
             value = float(gap[k])
         else:
-            where, value = "the STL has no facet at that height", math.inf
+            # Nothing of the part at that height: as far off as the part is large.
+            value = max(float(np.hypot(*loop.T).max()) for loop in cut.section.loops)
+            where = "nowhere: the STL has no facet at that height"
         checks.append(Check(f"{name}: section at z = {cut.section.z:.4f} mm within the chordal "
                             "tolerance of the STEP section", value / UM,
                             (chordal + tol.stl_rounding) / UM, "um",

@@ -50,8 +50,11 @@ def checks_of(part: str, step, expected) -> tuple[dict, object]:
     from strainwave.cad.part_files import read_step
 
     found: list = []
+    figures: dict = {}
     step = read_step(step) if isinstance(step, Path) else step
-    cut = step_checks(part, step, expected, VerifyTolerances(), found, {})
+    cut = step_checks(part, step, expected, VerifyTolerances(), found, figures)
+    # Whatever the file, --json can print it (no inf, no NaN).
+    json.dumps([c.as_dict() for c in found] + [figures], allow_nan=False)
     return {c.name.split(": ", 1)[1]: c for c in found}, cut
 
 
@@ -133,6 +136,9 @@ def test_flexspline_with_159_teeth(tmp_path, good_steps, expected):
     assert count.value == 159 and not count.passed
     tip = checks["tip radius of every tooth"]
     assert not tip.passed and "FS tooth 0:" in tip.detail      # the tooth that is gone
+    width = checks["face width of every tooth"]
+    assert not width.passed and "FS tooth 0: no material on its centre line" in width.detail
+    assert width.value == pytest.approx(8128.0)                 # all of it missing, in um
     assert checks["solids in the file"].passed and checks["root radius of every tooth"].passed
 
 
