@@ -285,9 +285,15 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
     import json
     import re
 
+    from junit_schema import validate_junit
+
     out = tmp_path / "deep" / "check"
-    done = _check_cli("--json", "--out", str(out), cwd=tmp_path)
+    done = _check_cli("--json", "--out", str(out), "--junit", str(out / "check.xml"),
+                      cwd=tmp_path)
     assert done.returncode == 0, done.stderr
+    junit = validate_junit(out / "check.xml")
+    assert junit.failures == [] and len(junit.passes) == 1
+    (out / "check.xml").unlink()
     d = json.loads(done.stdout)
     assert d["tolerance_um"] == 0.5 and d["interference"] is False
     assert len(d["angles_deg"]) == len(d["overlap_area_mm2"]) == len(d["min_clearance_um"]) == 720
