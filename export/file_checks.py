@@ -202,8 +202,8 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
     counted = count_teeth(loop, mid_depth)
     checks.append(Check(f"{name}: teeth counted on the section at z = {z_mid:.4f} mm",
                         counted, z, "teeth", exact=True,
-                        detail=f"crossings of the circle r = {mid_depth:.4f} mm, two a tooth; "
-                               f"the design has {z}"))
+                        detail=f"{counted} teeth ({2 * counted} crossings of the circle r = "
+                               f"{mid_depth:.4f} mm); the design has {z}"))
     radii = tooth_radii(loop, z, internal=part == "circular_spline")
     for what, values, design_value in (("tip", radii.tip, tip), ("root", radii.root, root)):
         k, error = _worst(values, design_value)
