@@ -30,7 +30,8 @@ from strainwave.profiles.swept import polar_angle
 
 from .interference import FSToothOutline, InterferenceSweep, cs_local_geometry, sweep_2d
 
-__all__ = ["count_teeth", "ToothRadii", "tooth_radii", "LoopDistance", "FlankDeviation",
+__all__ = ["count_teeth", "ToothRadii", "tooth_radii", "LoopDistance", "distance_to_loops",
+           "FlankDeviation",
            "flank_deviation", "sector", "fs_tooth_from_loop", "cs_space_from_loop",
            "nearest_tooth", "sweep_file_sections"]
 
@@ -135,6 +136,21 @@ class LoopDistance:
             side = np.where(closer, cross, side)
         inside = (side > 0) == self.material_left
         return np.where(inside, best, -best)
+
+
+def distance_to_loops(loops, points: np.ndarray) -> np.ndarray:
+    """Distance (mm) from each point (n, 2) to the nearest of several closed loops: each
+    point is measured against the loop that holds its nearest vertex (one k-d tree over all
+    of them), so that no loop is searched for points far from it (the slow queries)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    owner = np.concatenate([np.full(len(loop), i) for i, loop in enumerate(loops)])
+    _, nearest = cKDTree(np.vstack(loops)).query(points)
+    gap = np.zeros(len(points))
+    for i, loop in enumerate(loops):
+        mine = owner[nearest] == i
+        if mine.any():
+            gap[mine] = np.abs(LoopDistance(loop, material_left=True)(points[mine]))
+    return gap
 
 
 @dataclass(frozen=True)

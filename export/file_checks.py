@@ -240,7 +240,7 @@ def stl_checks(part: str, mesh, step, cut: PartSection | None, expected: DesignF
                tol: VerifyTolerances, checks: list[Check], figures: dict[str, Any]) -> None:
     """The checks of one STL file against the STEP file of the same part (appended to
     ``checks``)."""
-    from strainwave.cad.file_geometry import LoopDistance, nearest_tooth
+    from strainwave.cad.file_geometry import distance_to_loops, nearest_tooth
     from strainwave.cad.part_files import stl_section_points
 
     name = f"{part}.stl"
@@ -255,10 +255,8 @@ def stl_checks(part: str, mesh, step, cut: PartSection | None, expected: DesignF
                    area_mm2=float(mesh.area))
     if cut is not None:
         points = stl_section_points(mesh, cut.section.z)
-        gap = np.full(len(points), np.inf)
-        for loop, hole in zip(cut.section.loops, cut.section.holes):
-            gap = np.minimum(gap, np.abs(LoopDistance(loop, not hole)(points)))
         if len(points):
+            gap = distance_to_loops(cut.section.loops, points)
             k = int(np.argmax(gap))
             tooth = int(nearest_tooth(points[k], expected.teeth[part],
                                       0.0 if part == "flexspline" else -0.5)[0])
