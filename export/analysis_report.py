@@ -8,32 +8,52 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from strainwave.profiles import ParameterError
-from strainwave.profiles.analysis import MeshingAnalysis, analyze
+from strainwave.profiles.analysis import MeshingAnalysis, analyze, analyze_fits
 from strainwave.profiles.swept import UNDERCUT_TOLERANCE_MM
+
+from .solution import arc_dict
 
 if TYPE_CHECKING:
     from .design import Design
 
-__all__ = ["analyze_design", "analysis_to_dict", "analysis_table", "COMBINATIONS"]
+__all__ = ["cs_tooth_span", "analyze_design", "analysis_to_dict", "analysis_table",
+           "COMBINATIONS"]
 
 #: (CS principle, kinematics) in the order of the report columns.
 COMBINATIONS: tuple[tuple[str, str], ...] = (("exact", "exact"), ("approximate", "approximate"),
                                              ("approximate", "exact"), ("exact", "approximate"))
 
 
-def analyze_design(design: "Design", progress=None) -> MeshingAnalysis:
-    """The meshing analysis of ``design``, its CTP pieces judged within the radial span of
-    the CS tooth as the design builds it: up to the circular spline's root radius, from its
-    tip radius when the design gives one (else from the end of the fitted flank)."""
+def cs_tooth_span(design: "Design") -> tuple[float | None, float]:
+    """The radial span of the CS tooth as ``design`` builds it (mm): its tip radius when the
+    design gives one (None: the end of each principle's fitted flank) and its root radius.
+
+    Raises
+    ------
+    ParameterError
+        When the tip radius is not below the root radius (the parts refuse it too, but only
+        once a flank is fitted: this is before any solve).
+    """
     cs = design.circular_spline
     root = cs.root_radius if cs.root_radius is not None else cs.default_root_radius(design.gear)
     if cs.tip_radius is not None and cs.tip_radius >= root:
-        # The building refuses it too (cad.outline), but only once the flank is fitted.
         raise ParameterError("circular_spline.root_radius", root,
                              f"must exceed circular_spline.tip_radius = {cs.tip_radius:.6f} mm",
                              "mm")
-    return analyze(design.gear, design.solver, progress=progress, cs_tip_radius=cs.tip_radius,
-                   cs_root_radius=root)
+    return cs.tip_radius, root
+
+
+def analyze_design(design: "Design", fits: dict | None = None,
+                   progress=None) -> MeshingAnalysis:
+    """The meshing analysis of ``design``, its CTP pieces judged within the radial span of
+    the CS tooth as the design builds it (:func:`cs_tooth_span`). ``fits``: both principles'
+    fits of this design (:func:`~strainwave.profiles.flank.fit_principles`) when the caller
+    has them (a build solves once), else solved here."""
+    tip, root = cs_tooth_span(design)
+    if fits is None:
+        return analyze(design.gear, design.solver, progress=progress, cs_tip_radius=tip,
+                       cs_root_radius=root)
+    return analyze_fits(fits, progress=progress, cs_tip_radius=tip, cs_root_radius=root)
 
 
 def _finite(value: float) -> float | None:
@@ -42,11 +62,6 @@ def _finite(value: float) -> float | None:
 
 def _um(value: float) -> float | None:
     return None if not np.isfinite(value) else float(value * 1e3)
-
-
-def _arc(fit) -> dict[str, Any]:
-    return {"center_mm": [float(v) for v in fit.center], "radius_mm": fit.radius,
-            "rms_um": fit.rms_um, "max_um": fit.max_um, "points": int(fit.residual_um.size)}
 
 
 def analysis_to_dict(analysis: MeshingAnalysis) -> dict[str, Any]:
@@ -93,8 +108,8 @@ def analysis_to_dict(analysis: MeshingAnalysis) -> dict[str, Any]:
         boundary[principle] = {src: [list(r) for r in b.runs(src)]
                                for src in ("tip corner", "tip flat", "convex", "tangent",
                                            "concave", "root corner") if b.runs(src)}
-    flanks = {p: {"concave": _arc(f.concave) | {"fitted_to": "CED-1 convex (active points)"},
-                  "convex": _arc(f.convex) | {"fitted_to": "CED-2 convex (active points)"},
+    flanks = {p: {"concave": arc_dict(f.concave) | {"fitted_to": "CED-1 convex (active points)"},
+                  "convex": arc_dict(f.convex) | {"fitted_to": "CED-2 convex (active points)"},
                   "tangent_length_mm": f.tangent_length,
                   "tip_radius_mm": analysis.flank_curves[p].tip_radius,
                   "root_radius_mm": analysis.flank_curves[p].root_radius}

@@ -22,31 +22,24 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 
+from .circle_crossings import flank_circle_crossing
 from .deformation import DeformationModel, to_cs_frame
 from .errors import DesignError
+from .planar import polar_angle
 from .solver import ConjugateResult, CTPPiece
 from .tooth import DCAProfile
 
-if TYPE_CHECKING:
-    from .fitting import CSFlank
-
 __all__ = ["SweptBoundary", "swept_boundary", "CSToothSpan", "PieceClass", "classify_piece",
-           "classify_pieces", "polar_angle", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM",
-           "active_points", "ActiveFlankFit", "fit_active_flank"]
+           "classify_pieces", "ctp_flank", "CTPFlank", "UNDERCUT_TOLERANCE_MM", "active_points"]
 
 #: A CTP point deeper than this inside the swept region is undercut (0.1 um).
 UNDERCUT_TOLERANCE_MM = 1e-4
 
 BoundarySource = Literal["tip flat", "tip corner", "convex", "tangent", "concave", "root corner"]
-
-
-def polar_angle(points: np.ndarray) -> np.ndarray:
-    """Polar angle of CS-frame points from +Y, counter-clockwise positive (rad)."""
-    return np.arctan2(-points[..., 0], points[..., 1])
 
 
 @dataclass(frozen=True)
@@ -205,28 +198,17 @@ def _exact_crossings(model: DeformationModel, profile: DCAProfile, q: np.ndarray
                      radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Most clockwise point of the right half of the tooth at each radius, per (q, radius).
 
-    The flank crossing is found by bisection on s (the radius falls monotonically from A to
-    D), 52 halvings: to rounding. Returns (theta, s) with s = -1 on the tip flat.
+    The flank crossing in closed form (:func:`~strainwave.profiles.circle_crossings.
+    flank_circle_crossing`: it agrees with 52 bisection halvings to 1e-11 um, 13 times
+    faster). Returns (theta, s) with s = -1 on the tip flat.
     """
     q, radii = np.broadcast_arrays(np.asarray(q, dtype=float), np.asarray(radii, dtype=float))
     kin = model.kinematics(q)
-
-    def radius_at(s_val: np.ndarray) -> np.ndarray:
-        pts = to_cs_frame(kin, profile.point(s_val.ravel()).reshape(s_val.shape + (2,)))
-        return np.hypot(pts[..., 0], pts[..., 1])
-
-    lo = np.zeros(q.shape)
-    hi = np.full(q.shape, profile.length)
-    on_flank = (radius_at(lo) >= radii) & (radius_at(hi) <= radii)
-    for _ in range(52):
-        mid = 0.5 * (lo + hi)
-        outside = radius_at(mid) > radii      # still above the circle: go towards D
-        lo = np.where(outside, mid, lo)
-        hi = np.where(outside, hi, mid)
-    s_cross = 0.5 * (lo + hi)
-    pts = to_cs_frame(kin, profile.point(s_cross.ravel()).reshape(s_cross.shape + (2,)))
+    s_cross = flank_circle_crossing(profile, kin, radii)
+    on_flank = np.isfinite(s_cross)
+    pts = to_cs_frame(kin, profile.point(np.where(on_flank, s_cross, 0.0).ravel())
+                      .reshape(s_cross.shape + (2,)))
     theta = np.where(on_flank, polar_angle(pts), np.inf)
-    s_cross = np.where(on_flank, s_cross, np.nan)
     flat_theta, flat_s = _flat_crossings(model, profile, q, radii)
     use_flat = flat_theta < theta
     return np.where(use_flat, flat_theta, theta), np.where(use_flat, flat_s, s_cross)
@@ -403,39 +385,3 @@ def active_points(boundary: SweptBoundary, tolerance: float = UNDERCUT_TOLERANCE
         return np.isfinite(depth) & (depth <= tolerance)
 
     return keep
-
-
-@dataclass(frozen=True)
-class ActiveFlankFit:
-    """The CS flank fitted to the active CTP points only (on the swept boundary to the
-    tolerance), with the boundary it was judged against and the points it was fitted to."""
-
-    flank: "CSFlank"
-    boundary: SweptBoundary
-    concave_points: np.ndarray
-    convex_points: np.ndarray
-
-
-def fit_active_flank(result: ConjugateResult, radii: int = 700,
-                     tolerance: float = UNDERCUT_TOLERANCE_MM) -> ActiveFlankFit:
-    """The swept boundary over the CTP's radial range (``radii`` samples) and the paper's
-    two-arc CS flank fitted to the CTP points on it: the one recipe that the analysis and the
-    solids share, so the backlash figures describe the CS that is built.
-
-    Raises
-    ------
-    DesignError
-        When the flank cannot be fitted (see ``fitting.synthesize_cs_flank``).
-    """
-    from .fitting import synthesize_cs_flank
-
-    ctp_radius = np.hypot(*np.vstack([piece.points for d in result.domains
-                                       for piece in d.pieces if piece.size]).T)
-    boundary = swept_boundary(result.model, result.profile,
-                              np.linspace(ctp_radius.min(), ctp_radius.max(), radii))
-    keep = active_points(boundary, tolerance)
-    flank = synthesize_cs_flank(result, keep)
-    concave = result.piece("CED-1", "convex").points
-    convex = result.piece("CED-2", "convex").points
-    return ActiveFlankFit(flank=flank, boundary=boundary, concave_points=concave[keep(concave)],
-                          convex_points=convex[keep(convex)])

@@ -1,4 +1,5 @@
-"""Interference of the deformed FS with the CS (cad/interference.py, cad/mesh_check.py):
+"""Interference of the deformed FS with the CS (cad/clearance.py, cad/mesh_check.py,
+cad/interference.py):
 negative controls, agreement with the analytic backlash, the 3D overlap on the part meshes
 against the 2D area, and the files of ``strainwave check --out``."""
 
@@ -9,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from strainwave.cad.interference import (check_angle, cs_local_geometry, cs_ring_section,
-                                         deformed_fs_section, fs_tooth_outline, space_polyline,
-                                         sweep_2d)
-from strainwave.cad.outline import circular_spline_outline
+from strainwave.cad.clearance import check_angle, sweep_2d
+from strainwave.cad.flank import circular_spline_flank
+from strainwave.cad.sections import (cs_local_geometry, cs_ring_section, deformed_fs_section,
+                                     fs_tooth_outline)
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR
 from strainwave.profiles.analysis import analyze
@@ -29,17 +30,17 @@ def setup():
     cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
     fs = fs_tooth_outline(GEAR)
 
-    def cs_for(flank):
-        outline = circular_spline_outline(GEAR, flank, cs_dims)
-        space = space_polyline(outline.flank, outline.root_radius)
-        return cs_local_geometry(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2), space
+    def cs_for(offset):
+        """The CS around a space and the CS flank it is made of, the flank moved by offset."""
+        flank = circular_spline_flank(GEAR, analysis.fits["exact"], cs_dims, offset)
+        return cs_local_geometry(flank, cs_dims.outer_diameter / 2), flank
 
     return analysis, fs, fs_dims, cs_dims, cs_for
 
 
 def test_reference_gear_does_not_interfere(setup):
     analysis, fs, _, _, cs_for = setup
-    cs, _ = cs_for(analysis.flanks["exact"])
+    cs, _ = cs_for(0.0)
     sweep = sweep_2d(analysis.results["exact"].model, fs, cs, ANGLES)
     assert sweep.min_clearance.min() > -TOLERANCE
     assert np.all(sweep.overlap_area == 0.0)
@@ -49,8 +50,8 @@ def test_reference_gear_does_not_interfere(setup):
 def test_thicker_cs_teeth_interfere_by_the_offset_minus_the_clearance(setup):
     analysis, fs, _, _, cs_for = setup
     model = analysis.results["exact"].model
-    nominal, _ = cs_for(analysis.flanks["exact"])
-    thick, _ = cs_for(analysis.flanks["exact"].offset(-0.005))
+    nominal, _ = cs_for(0.0)
+    thick, _ = cs_for(-0.005)
     angles = ANGLES[::3]
     base = sweep_2d(model, fs, nominal, angles)
     moved = sweep_2d(model, fs, thick, angles)
@@ -65,7 +66,7 @@ def test_thicker_cs_teeth_interfere_by_the_offset_minus_the_clearance(setup):
 
 def test_fs_turned_by_a_quarter_pitch_interferes(setup):
     analysis, fs, _, _, cs_for = setup
-    cs, _ = cs_for(analysis.flanks["exact"])
+    cs, _ = cs_for(0.0)
     quarter = 2 * math.pi / GEAR.flexspline_teeth / 4
     sweep = sweep_2d(analysis.results["exact"].model, fs, cs, ANGLES[:10], fs_rotation=quarter)
     assert np.all(sweep.min_clearance < -0.01)          # tens of microns deep
@@ -74,7 +75,7 @@ def test_fs_turned_by_a_quarter_pitch_interferes(setup):
 
 def test_mesh_clearance_agrees_with_the_analytic_backlash(setup):
     analysis, fs, _, _, cs_for = setup
-    cs, _ = cs_for(analysis.flanks["exact"])
+    cs, _ = cs_for(0.0)
     result = check_angle(analysis.results["exact"].model, fs, cs, 0.0)
     table = analysis.backlash["exact", "exact"]
     z1 = GEAR.flexspline_teeth
@@ -90,8 +91,8 @@ def test_mesh_clearance_agrees_with_the_analytic_backlash(setup):
 def test_volume_of_the_3d_overlap_is_area_times_width(setup):
     analysis, fs, fs_dims, cs_dims, cs_for = setup
     model = analysis.results["exact"].model
-    _, space = cs_for(analysis.flanks["exact"])
-    ring = cs_ring_section(space, GEAR.circular_spline_teeth, cs_dims.outer_diameter / 2)
+    _, flank = cs_for(0.0)
+    ring = cs_ring_section(flank, cs_dims.outer_diameter / 2)
     quarter = 2 * math.pi / GEAR.flexspline_teeth / 4
     fs_ring = deformed_fs_section(model, fs, 0.3, fs_dims.bore_radius, fs_rotation=quarter)
     area = (fs_ring ^ ring).area()
@@ -106,12 +107,12 @@ def test_deformed_fs_teeth_are_placed_around_the_whole_ring(setup):
     tooth lands on a neighbour), and tooth j + z1/2 is tooth j turned by a half turn."""
     import manifold3d
 
-    from strainwave.cad.interference import place_fs_teeth
+    from strainwave.cad.placement import tooth_frames
 
     analysis, fs, fs_dims, _, _ = setup
     model = analysis.results["exact"].model
     z1 = GEAR.flexspline_teeth
-    polys = place_fs_teeth(model, 0.4, np.arange(z1), fs.polygon)[0]
+    polys = tooth_frames(model, 0.4, np.arange(z1)).place(fs.polygon)
     sections = [manifold3d.CrossSection([p]) for p in polys]
     union = manifold3d.CrossSection.batch_boolean(sections, manifold3d.OpType.Add)
     total = sum(s.area() for s in sections)
@@ -126,32 +127,36 @@ def test_deformed_fs_teeth_are_placed_around_the_whole_ring(setup):
 def parts():
     """The reference gear's parts as ``strainwave build`` makes them (cup FS), the CS nominal
     and with its teeth 5 um thicker."""
-    from strainwave.cad.outline import active_cs_flank
-    from strainwave.cad.solids import build_circular_spline, build_flexspline
+    from strainwave.cad.flank import active_cs_flank
+    from strainwave.cad.layout import drive_layout
+    from strainwave.cad.solids import DriveParts, build_circular_spline, build_flexspline
 
-    fs_dims = FlexsplineParams().resolve(GEAR)
-    cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
-    flank = active_cs_flank(GEAR).flank
-    return {"flexspline": build_flexspline(GEAR, fs_dims),
-            "nominal": build_circular_spline(GEAR, flank, cs_dims),
-            "thick": build_circular_spline(GEAR, flank.offset(-0.005), cs_dims)}
+    fit = active_cs_flank(GEAR)
+    layouts = {name: drive_layout(GEAR, fit, FlexsplineParams(),
+                                  CircularSplineParams(flank_offset=offset))
+               for name, offset in (("nominal", 0.0), ("thick", -0.005))}
+    flexspline = build_flexspline(GEAR, layouts["nominal"].flexspline)
+    return {name: DriveParts(layout, flexspline, build_circular_spline(layout))
+            for name, layout in layouts.items()}
 
 
-def _report(parts, cs: str, offset: float):
+def _report(parts):
+    from strainwave.cad.check import CheckSettings
     from strainwave.cad.interference import interference_check
-    from strainwave.cad.params import CheckParams
-    from strainwave.profiles import SolverParams
+    from strainwave.cad.params import ExportParams
 
-    return interference_check(GEAR, SolverParams(), FlexsplineParams(),
-                              CircularSplineParams(flank_offset=offset), CheckParams(),
-                              angles=ANGLES[::4], volume_angles=2,
-                              parts=(parts["flexspline"], parts[cs]))
+    export = ExportParams()
+    settings = CheckSettings(principle="exact", tolerance=TOLERANCE, angles=tuple(ANGLES[::4]),
+                             mesh_tolerance=export.stl_tolerance,
+                             mesh_angular_tolerance=export.stl_angular_tolerance,
+                             volume_angles=2)
+    return interference_check(parts, settings)
 
 
 @pytest.fixture(scope="module")
 def reports(parts):
     """interference_check on the parts: 23 angles, 3D at 2 of them plus the worst."""
-    return {"nominal": _report(parts, "nominal", 0.0), "thick": _report(parts, "thick", -0.005)}
+    return {"nominal": _report(parts["nominal"]), "thick": _report(parts["thick"])}
 
 
 def test_part_mesh_overlap_volume_is_area_times_width(reports):
@@ -202,15 +207,16 @@ def test_the_clearance_pair_names_the_cs_tooth_it_touches(reports):
 def test_the_cs_mesh_is_the_stl_triangulation(parts, tmp_path):
     """Same triangles as the binary STL that write_stl makes; the STL's float32 moves a
     vertex by nanometres, not microns."""
-    from strainwave.cad.mesh_check import triangulate
+    from strainwave.cad.meshing import mesh_part
     from strainwave.cad.params import ExportParams
     from strainwave.export.cad_files import write_stl
 
     export = ExportParams()
-    solid = parts["nominal"].solid
-    path = write_stl(solid, tmp_path / "cs.stl", export.stl_tolerance,
-                     export.stl_angular_tolerance)
-    mesh = triangulate(solid, export.stl_tolerance, export.stl_angular_tolerance)
+    solid = parts["nominal"].circular_spline.solid
+    path = write_stl(mesh_part(solid, export.stl_tolerance, export.stl_angular_tolerance),
+                     tmp_path / "cs.stl")
+    # Meshed again (the old mesh dropped): the mesher gives the same triangles every time.
+    mesh = mesh_part(solid, export.stl_tolerance, export.stl_angular_tolerance).triangles()
     record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
     stl = np.frombuffer(path.read_bytes()[84:], dtype=record)["v"]
     ours = mesh.vertices[mesh.triangles]                     # (m, 3, 3) float64
@@ -242,13 +248,17 @@ def test_fs_band_mesh_keeps_its_volume_when_deformed(parts, setup):
     """The band is the toothed ring (section area x width) and stays a closed manifold of
     the same volume when every tooth is moved (inextensible neutral layer)."""
     from strainwave.cad.mesh_check import mesh_interference
+    from strainwave.cad.meshing import mesh_part
     from strainwave.cad.params import ExportParams
 
     analysis = setup[0]
     export = ExportParams()
-    fs = parts["flexspline"]
-    meshes = mesh_interference(GEAR, fs, parts["nominal"], export.stl_tolerance,
-                               export.stl_angular_tolerance)
+    tolerances = export.stl_tolerance, export.stl_angular_tolerance
+    fs = parts["nominal"].flexspline
+    meshes = mesh_interference(GEAR, mesh_part(fs.solid, *tolerances).triangles(),
+                               mesh_part(parts["nominal"].circular_spline.solid,
+                                         *tolerances).triangles(),
+                               fs.face_width, *tolerances)
     assert meshes.band == (0.0, fs.face_width)
     assert meshes.triangles["flexspline_band"] < meshes.triangles["flexspline"]
     model = analysis.results["exact"].model
@@ -261,9 +271,8 @@ def test_fs_band_mesh_keeps_its_volume_when_deformed(parts, setup):
     # and the overlap volume is the 2D overlap area times the width.
     quarter = 2 * math.pi / GEAR.flexspline_teeth / 4
     overlap = meshes.overlap(model, 0.3, fs_rotation=quarter)
-    _, space = setup[4](analysis.flanks["exact"])
-    ring = cs_ring_section(space, GEAR.circular_spline_teeth,
-                           setup[3].outer_diameter / 2)
+    _, flank = setup[4](0.0)
+    ring = cs_ring_section(flank, setup[3].outer_diameter / 2)
     area = (deformed_fs_section(model, fs_tooth_outline(GEAR), 0.3, setup[2].bore_radius,
                                 fs_rotation=quarter) ^ ring).area()
     assert overlap.volume > 0.1
