@@ -17,16 +17,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from strainwave.profiles import DeformationModel, Principle, deformation_model
+from strainwave.profiles import DeformationModel, GearParams, Principle, deformation_model
 
 from .clearance import InterferenceSweep, OverlapRegion, check_angle, sweep_2d
 from .layout import DriveLayout
 from .mesh_check import MeshInterference, manifold_volume
 from .params import CheckParams, ExportParams
-from .sections import cs_local_geometry, cs_ring_section, deformed_fs_section, fs_tooth_outline
+from .placement import distinct_angles
+from .sections import (CSLocalGeometry, FSToothOutline, cs_local_geometry, cs_ring_section,
+                       deformed_fs_section, fs_tooth_outline)
 
 __all__ = ["CheckSettings", "VolumeCheck", "MeshSummary", "InterferenceReport",
-           "interference_sweep", "overlap_regions", "volume_checks"]
+           "interference_sweep", "sweep_sections", "overlap_regions", "volume_checks"]
 
 
 @dataclass(frozen=True)
@@ -184,8 +186,38 @@ def interference_sweep(layout: DriveLayout, settings: CheckSettings,
     (the layout's flank: active-point fit, flank offset, radii) at every WG angle of the
     settings (:func:`~strainwave.cad.clearance.sweep_2d`). Numpy and manifold3d only: it
     needs no CAD kernel. ``progress(done, total)`` after each angle."""
-    model, fs, cs = _sweep_geometry(layout, settings)
-    return sweep_2d(model, fs, cs, np.asarray(settings.angles, dtype=float), progress=progress)
+    _, fs, cs = _sweep_geometry(layout, settings)
+    return sweep_sections(layout.gear, settings, fs, cs, progress=progress)
+
+
+def sweep_sections(gear: GearParams, settings: CheckSettings, fs: FSToothOutline,
+                   cs: CSLocalGeometry, distinct: bool = False,
+                   progress=None) -> InterferenceSweep:
+    """The 2D check of one FS tooth ``fs`` and one CS tooth space ``cs``, each patterned
+    around its ring, the FS placed by the settings' model at the settings' WG angles
+    (:func:`~strainwave.cad.clearance.sweep_2d`): the design's sections
+    (:func:`interference_sweep`) or sections cut from part files.
+
+    ``distinct``: sweep only the first :func:`~strainwave.cad.placement.distinct_angles` of
+    the angles (they must be evenly spread over one turn from 0, as
+    :meth:`CheckSettings.of` makes them): every other angle places the patterned teeth as
+    one of those does, so the smallest clearance, and each angle's figures up to the tooth
+    numbers, are the same.
+
+    Raises
+    ------
+    ValueError
+        With ``distinct``, when the angles are not evenly spread over one turn from 0.
+    """
+    angles = np.asarray(settings.angles, dtype=float)
+    if distinct:
+        even = np.linspace(0.0, 2 * math.pi, len(angles), endpoint=False)
+        if not np.allclose(angles, even, rtol=0.0, atol=1e-12):
+            raise ValueError("the WG angles are not evenly spread over one turn from 0: "
+                             "each is a distinct placement")
+        angles = angles[:distinct_angles(gear, len(angles))]
+    return sweep_2d(deformation_model(gear, settings.principle), fs, cs, angles,
+                    progress=progress)
 
 
 def overlap_regions(layout: DriveLayout, settings: CheckSettings,

@@ -24,16 +24,22 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from strainwave.profiles import deformation_model
-from strainwave.profiles.analysis import rotate
-from strainwave.profiles.swept import polar_angle
+from strainwave.profiles import GearParams
+from strainwave.profiles.planar import polar_angle, rotate, segment_distance
 
-from .interference import FSToothOutline, InterferenceSweep, cs_local_geometry, sweep_2d
+from .check import CheckSettings, sweep_sections
+from .clearance import InterferenceSweep
+from .sections import FSToothOutline, cs_local_geometry
 
-__all__ = ["count_teeth", "ToothRadii", "tooth_radii", "LoopDistance", "distance_to_loops",
-           "FlankDeviation",
-           "flank_deviation", "sector", "fs_tooth_from_loop", "cs_space_from_loop",
-           "nearest_tooth", "sweep_file_sections"]
+__all__ = ["UM", "STL_ROUNDING", "count_teeth", "ToothRadii", "tooth_radii", "LoopDistance",
+           "distance_to_loops", "FlankDeviation", "flank_deviation", "sector", "fs_tooth_from_loop",
+           "FileToothSpace", "cs_space_from_loop", "nearest_tooth", "sweep_file_sections"]
+
+#: One micron (mm).
+UM = 1e-3
+#: Added to the chordal tolerance when an STL section is measured: a binary STL stores
+#: float32, 2 nm at the CS outside (33.6 mm); a property of the format, not of a design.
+STL_ROUNDING = 5e-6   # mm
 
 _MIRROR = np.array([-1.0, 1.0])
 
@@ -125,11 +131,9 @@ class LoopDistance:
         best = np.full(len(points), np.inf)
         side = np.zeros(len(points))
         for start in np.hstack([(nearest - 1) % n, nearest]).T:
-            a, b = self.loop[start], self.loop[(start + 1) % n]
-            chord = b - a
-            along = np.clip(np.einsum("ij,ij->i", points - a, chord)
-                            / np.einsum("ij,ij->i", chord, chord), 0.0, 1.0)
-            gap = np.hypot(*(points - a - along[:, None] * chord).T)
+            a = self.loop[start]
+            chord = self.loop[(start + 1) % n] - a
+            gap = segment_distance(points, a, chord)
             closer = gap < best
             best = np.where(closer, gap, best)
             cross = chord[:, 0] * (points - a)[:, 1] - chord[:, 1] * (points - a)[:, 0]
@@ -215,7 +219,7 @@ def _trimmed(run: np.ndarray, keep: np.ndarray) -> np.ndarray:
 def fs_tooth_from_loop(loop: np.ndarray, teeth: int, tooth: int,
                        neutral_radius: float) -> FSToothOutline:
     """FS tooth ``tooth`` of the file's section loop as the 2D check takes a tooth
-    (:class:`~strainwave.cad.interference.FSToothOutline`, tooth frame: origin on the
+    (:class:`~strainwave.cad.sections.FSToothOutline`, tooth frame: origin on the
     neutral layer): ``working`` its flanks and tip above the root circle, root end to root end
     (right flank first), ``polygon`` the whole sector closed 1 mm below the root."""
     run = sector(loop, teeth, tooth)
@@ -229,14 +233,28 @@ def fs_tooth_from_loop(loop: np.ndarray, teeth: int, tooth: int,
     return FSToothOutline(polygon=np.vstack([run, bottom]) - lift, working=working - lift)
 
 
+@dataclass(frozen=True)
+class FileToothSpace:
+    """A CS tooth space cut from a part file, as the 2D check takes a circular spline
+    (:class:`~strainwave.cad.sections.ToothSpace`): the outline of the space in the frame of
+    space 0, the tooth count, and the tip and root radii of that outline (mm)."""
+
+    space: np.ndarray
+    teeth: int
+    tip_radius: float
+    root_radius: float
+
+
 def cs_space_from_loop(loop: np.ndarray, teeth: int, space: int,
-                       spacing: float = 5e-4) -> np.ndarray:
+                       spacing: float = 5e-4) -> FileToothSpace:
     """CS tooth space ``space`` of the file's section loop, in the frame of space 0, from its
     left tip corner over the root to its right tip corner (the order
-    :func:`~strainwave.cad.interference.cs_local_geometry` takes), every ``spacing`` mm or
+    :func:`~strainwave.cad.sections.cs_local_geometry` takes), every ``spacing`` mm or
     closer: that check measures distances to the chords of its tip arcs, sampled this finely,
     and to this outline's, so both must be (the points added lie on the loop's chords,
-    within 0.006 um of the file's edges for 5 um chords on a 0.5 mm arc)."""
+    within 0.006 um of the file's edges for 5 um chords on a 0.5 mm arc). Its tip radius is
+    that of its right tip corner, its root radius the largest of its points (on the file's
+    root arc)."""
     run = sector(loop, teeth, space)
     radius = np.hypot(run[:, 0], run[:, 1])
     outline = _trimmed(run, radius > radius.min() + 1e-6)[::-1]
@@ -249,22 +267,25 @@ def cs_space_from_loop(loop: np.ndarray, teeth: int, space: int,
     position = np.r_[along, fine]
     order = np.argsort(position, kind="stable")
     keep = np.r_[True, np.diff(position[order]) > 1e-9]
-    return np.vstack([outline, dense])[order][keep]
+    points = np.vstack([outline, dense])[order][keep]
+    return FileToothSpace(space=points, teeth=teeth, tip_radius=float(np.hypot(*points[-1])),
+                          root_radius=float(np.hypot(points[:, 0], points[:, 1]).max()))
 
 
-def sweep_file_sections(gear, principle: str, fs_loop: np.ndarray, cs_loop: np.ndarray,
-                        cs_outer_radius: float, fs_tooth: int, cs_space: int,
-                        angles: np.ndarray, progress=None) -> InterferenceSweep:
-    """The 2D clearance sweep (:func:`~strainwave.cad.interference.sweep_2d`) on the files'
-    own sections: FS tooth ``fs_tooth`` of ``fs_loop`` and CS tooth space ``cs_space`` of
-    ``cs_loop`` (the design's tooth counts), each patterned around its ring, the FS placed by
-    the design's deformation model (``principle``) at WG ``angles`` (rad).
+def sweep_file_sections(gear: GearParams, settings: CheckSettings, fs_loop: np.ndarray,
+                        cs_loop: np.ndarray, cs_outer_radius: float, fs_tooth: int,
+                        cs_space: int, progress=None) -> InterferenceSweep:
+    """The 2D clearance sweep of ``strainwave check``
+    (:func:`~strainwave.cad.check.sweep_sections`) on the files' own sections: FS tooth
+    ``fs_tooth`` of ``fs_loop`` and CS tooth space ``cs_space`` of ``cs_loop`` (the design's
+    tooth counts), each patterned around its ring, the FS placed by the settings' model.
 
-    The sweep patterns one tooth and one space, so the caller picks the tooth and the space
-    that deviate most towards interference.
+    One tooth and one space patterned: only the settings' distinct WG angles are swept
+    (:func:`~strainwave.cad.placement.distinct_angles`; 40 of 720 for the reference gear),
+    the others repeat them. The caller picks the tooth and the space that deviate most
+    towards interference.
     """
     fs = fs_tooth_from_loop(fs_loop, gear.flexspline_teeth, fs_tooth, gear.neutral_radius)
     space = cs_space_from_loop(cs_loop, gear.circular_spline_teeth, cs_space)
-    cs = cs_local_geometry(space, gear.circular_spline_teeth, cs_outer_radius)
-    return sweep_2d(deformation_model(gear, principle), fs, cs, np.asarray(angles, dtype=float),
-                    progress=progress)
+    return sweep_sections(gear, settings, fs, cs_local_geometry(space, cs_outer_radius),
+                          distinct=True, progress=progress)

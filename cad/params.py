@@ -38,8 +38,8 @@ from strainwave.profiles.keys import (FLEXSPLINE_SHAPES, MIN_RIM, ROOT_CLEARANCE
 __all__ = [
     "FlexsplineShape", "FLEXSPLINE_SHAPES", "FlexsplineParams", "FlexsplineDimensions",
     "CircularSplineParams", "CircularSplineDimensions", "CheckParams", "ExportParams",
-    "flexspline_tip_radius",
-    "flexspline_root_radius", "MIN_RIM", "ROOT_CLEARANCE_MODULES",
+    "VerifyParams", "flexspline_tip_radius", "flexspline_root_radius", "MIN_RIM",
+    "ROOT_CLEARANCE_MODULES",
 ]
 
 
@@ -337,6 +337,32 @@ class ExportParams:
 
     stl_tolerance: float = default("export.stl_tolerance")
     stl_angular_tolerance: float = default("export.stl_angular_tolerance_deg")
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+
+@dataclass(frozen=True)
+class VerifyParams:
+    """How close part files on disk must be to their design (``strainwave verify``; mm).
+
+    Attributes
+    ----------
+    radius_tolerance : float
+        Tip and root radius of every tooth.
+    face_width_tolerance : float
+        Axial length of every tooth.
+    flank_tolerance : float
+        Normal deviation of every flank from the design's profile (the DCA profile, the
+        conjugate CTP points); the built CS flank is a two-arc fit to those points, 0.1 um
+        from them on the reference gear.
+    """
+
+    KEY_OWNER: ClassVar[str] = "verify"
+
+    radius_tolerance: float = default("verify.radius_tolerance")
+    face_width_tolerance: float = default("verify.face_width_tolerance")
+    flank_tolerance: float = default("verify.flank_tolerance")
 
     def __post_init__(self) -> None:
         check_fields(self)

@@ -49,8 +49,10 @@ from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS
 from scipy.spatial import cKDTree
 
+from strainwave.profiles.planar import counter_clockwise, inside_polygon
+
 __all__ = ["PartFileError", "StepPart", "StepFile", "read_step", "SectionLoops", "SectionError",
-           "section_loops", "axial_extents", "read_stl", "stl_section_points", "polygon_area",
+           "section_loops", "axial_extents", "read_stl", "stl_section_points",
            "solid_volume"]
 
 #: Sample spacing (mm) along section edges: a chord of 5 um sags 0.006 um on a 0.5 mm arc.
@@ -272,21 +274,6 @@ def _sample_edge(edge, step: float) -> tuple[np.ndarray, str]:
     return np.array([(p.X(), p.Y()) for p in points]), str(kind).rsplit("_", 1)[-1].lower()
 
 
-def polygon_area(points: np.ndarray) -> float:
-    """Signed area (mm^2) of a closed polygon, > 0 counter-clockwise."""
-    x, y = points[:, 0], points[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
-
-
-def _inside(point: np.ndarray, polygon: np.ndarray) -> bool:
-    """Even-odd test of one point against a closed polygon."""
-    a, b = polygon, np.roll(polygon, -1, axis=0)
-    crosses = (a[:, 1] > point[1]) != (b[:, 1] > point[1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = a[:, 0] + (point[1] - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-    return bool(np.count_nonzero(crosses & (point[0] < x_at)) % 2)
-
-
 def _chain(pieces: list[np.ndarray]) -> list[np.ndarray]:
     """Join sampled edges end to end into closed loops (each edge reversed where needed)."""
     ends = np.vstack([np.vstack([p[0], p[-1]]) for p in pieces])       # 2k, 2k + 1: edge k
@@ -313,7 +300,7 @@ def _chain(pieces: list[np.ndarray]) -> list[np.ndarray]:
             nxt = partner[end]
             k, forward = nxt // 2, nxt % 2 == 0
         loop = np.vstack([c[:-1] for c in chain])
-        loops.append(loop if polygon_area(loop) > 0 else loop[::-1])
+        loops.append(counter_clockwise(loop))
     return loops
 
 
@@ -343,8 +330,8 @@ def section_loops(solid, z: float, step: float = SECTION_STEP) -> SectionLoops:
         pieces.append(points)
         types[kind] = types.get(kind, 0) + 1
     loops = _chain(pieces)
-    holes = tuple(sum(_inside(loop[0], other) for j, other in enumerate(loops) if j != i) % 2
-                  == 1 for i, loop in enumerate(loops))
+    holes = tuple(sum(bool(inside_polygon(loop[0], other)) for j, other in enumerate(loops)
+                      if j != i) % 2 == 1 for i, loop in enumerate(loops))
     return SectionLoops(z=float(z), loops=tuple(loops), holes=holes, edge_types=types)
 
 

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from strainwave.profiles import DeformationModel, Kinematics, to_cs_frame
+from strainwave.profiles import DeformationModel, GearParams, Kinematics, to_cs_frame
 from strainwave.profiles.planar import rotate
 
-__all__ = ["ToothFrames", "tooth_frames", "ring_points"]
+__all__ = ["ToothFrames", "tooth_frames", "ring_points", "distinct_angles"]
 
 
 @dataclass(frozen=True)
@@ -90,3 +90,25 @@ def ring_points(model: DeformationModel, theta: float, angles: np.ndarray,
     z1 = model.gear.flexspline_teeth
     frames = tooth_frames(model, theta, np.asarray(angles) * z1 / (2 * math.pi))
     return frames.place(point[None, :])[:, 0, :]
+
+
+def distinct_angles(gear: GearParams, count: int) -> int:
+    """Of ``count`` WG angles evenly over one turn (theta_a = 2 pi a / count), how many place
+    identical FS teeth differently against identical CS tooth spaces: the first
+    ``count / gcd(count, z2)``; every later angle repeats one of them.
+
+    FS tooth j sits at phi = 2 pi j / z1 - theta z2 / z1 from the major axis
+    (:func:`tooth_frames`), and its placement is the one phi decides, turned by
+    theta + (z1 / z2) phi = 2 pi j / z2 (plus whole CS pitches for the other lobe, as
+    z2 - z1 is even): whole CS pitches. So at theta_a' with (a' - a) z2 / count whole, FS
+    tooth j stands where tooth j - (a' - a) z2 / count stood at theta_a, moved by whole CS
+    pitches: where the teeth are one tooth patterned and the CS one space patterned, the
+    clearances at a' are those at a. That holds when a' = a (mod count / gcd(count, z2)).
+
+    Examples
+    --------
+    >>> from strainwave.profiles import REFERENCE_GEAR
+    >>> distinct_angles(REFERENCE_GEAR, 720), distinct_angles(REFERENCE_GEAR, 100)
+    (40, 50)
+    """
+    return count // math.gcd(count, gear.circular_spline_teeth)

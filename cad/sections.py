@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import manifold3d
 import numpy as np
@@ -19,12 +20,11 @@ from strainwave.profiles import DeformationModel, GearParams
 from strainwave.profiles.planar import (PolylineDistance, arc_points, counter_clockwise,
                                         polar_angle, rotate)
 
-from .flank import CircularSplineFlank
 from .outline import flexspline_outline, sample_segment
 from .placement import ring_points, tooth_frames
 
-__all__ = ["FSToothOutline", "fs_tooth_outline", "CSLocalGeometry", "cs_local_geometry",
-           "cs_ring_section", "deformed_fs_section"]
+__all__ = ["FSToothOutline", "fs_tooth_outline", "ToothSpace", "CSLocalGeometry",
+           "cs_local_geometry", "cs_ring_section", "deformed_fs_section"]
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,25 @@ def fs_tooth_outline(gear: GearParams, step: float = 5e-3) -> FSToothOutline:
     return FSToothOutline(polygon=polygon, working=working - lift)
 
 
+class ToothSpace(Protocol):
+    """What the 2D check takes of a circular spline: the outline of tooth space 0 (left tip
+    corner over the root to the right tip corner, densely sampled), the tooth count and the
+    tip and root radii (mm). The design's :class:`~strainwave.cad.flank.CircularSplineFlank`
+    is one; a space cut from a part file (``strainwave verify``) is another."""
+
+    @property
+    def space(self) -> np.ndarray: ...
+
+    @property
+    def teeth(self) -> int: ...
+
+    @property
+    def tip_radius(self) -> float: ...
+
+    @property
+    def root_radius(self) -> float: ...
+
+
 @dataclass(frozen=True)
 class CSLocalGeometry:
     """The CS around tooth space 0, in the CS frame.
@@ -89,9 +108,10 @@ class CSLocalGeometry:
         return (r > self.tip_radius) & ((r >= self.root_radius) | (np.abs(theta) > half))
 
 
-def cs_local_geometry(flank: CircularSplineFlank, outer_radius: float,
+def cs_local_geometry(flank: ToothSpace, outer_radius: float,
                       step: float = 5e-3, dense_step: float = 5e-4) -> CSLocalGeometry:
-    """Build the CS around space 0 from the flank it is made of, out to ``outer_radius``.
+    """Build the CS around space 0 from the flank it is made of (or a space cut from a part
+    file), out to ``outer_radius``.
 
     The outline of tooth space 0 (``flank.space``) is sampled every 0.5 um, no coarser than
     ``dense_step`` (distances are to its chords: the sagitta of 0.5 um chords on a 0.5 mm
@@ -154,7 +174,7 @@ def deformed_fs_section(model: DeformationModel, fs: FSToothOutline, theta: floa
     return teeth - manifold3d.CrossSection([counter_clockwise(bore)])
 
 
-def cs_ring_section(flank: CircularSplineFlank, outer_radius: float,
+def cs_ring_section(flank: ToothSpace, outer_radius: float,
                     step: float = 5e-3) -> manifold3d.CrossSection:
     """The whole CS ring (all tooth spaces, outer circle) as one CrossSection, its flanks
     sampled every ``step`` mm."""

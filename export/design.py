@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from strainwave.cad.params import (CheckParams, CircularSplineParams, ExportParams,
-                                   FlexsplineParams)
+                                   FlexsplineParams, VerifyParams)
 from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
                                  ParameterError, SolverParams, WaveGeneratorParams)
 from strainwave.profiles.keys import KEYS, SECTIONS, keys_of, toml_message
@@ -56,12 +56,13 @@ class Design:
     circular_spline: CircularSplineParams = CircularSplineParams()
     check: CheckParams = CheckParams()
     export: ExportParams = ExportParams()
+    verify: VerifyParams = VerifyParams()
 
 
 #: The sections that are one ``*Params`` of :class:`Design` each, by attribute.
 _PARTS: dict[str, type] = {"solver": SolverParams, "flexspline": FlexsplineParams,
                            "circular_spline": CircularSplineParams, "check": CheckParams,
-                           "export": ExportParams}
+                           "export": ExportParams, "verify": VerifyParams}
 #: Where each key owner (``KEY_OWNER``) sits in a Design.
 _OWNERS: dict[str, Callable[[Design], Any]] = {
     "gear": lambda d: d.gear, "tooth": lambda d: d.gear.tooth,

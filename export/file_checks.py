@@ -3,9 +3,11 @@ verify``, :mod:`strainwave.export.verify`).
 
 Every figure is measured on the files (:mod:`strainwave.cad.part_files` reads them and cuts
 their sections, :mod:`strainwave.cad.file_geometry` measures the sections tooth by tooth) and
-compared with what the design says, computed from the design alone (:func:`design_figures`:
-the DCA flank, the conjugate CTP of the exact principle, the resolved part dimensions);
-nothing is rebuilt. A failing check's detail names the tooth and the figure.
+compared with what the design says (:func:`design_figures`: the DCA flank, and from the
+design's layout the resolved part dimensions and the one CS flank object, the exact
+principle's active CTP points); nothing is rebuilt. The tolerances are the design's
+``[verify]`` keys (:class:`~strainwave.cad.params.VerifyParams`), the STL's the design's
+``export.stl_tolerance``. A failing check's detail names the tooth and the figure.
 
 Per part (flexspline, circular spline):
 
@@ -28,36 +30,17 @@ from typing import Any
 
 import numpy as np
 
+from strainwave.cad.file_geometry import (STL_ROUNDING, UM, count_teeth, distance_to_loops,
+                                          flank_deviation, nearest_tooth, tooth_radii)
+from strainwave.cad.params import VerifyParams, flexspline_root_radius, flexspline_tip_radius
+from strainwave.cad.part_files import (SectionError, axial_extents, section_loops,
+                                       stl_section_points)
+from strainwave.profiles import DCAProfile
+
 from .report import Check
 
-__all__ = ["VerifyTolerances", "DesignFigures", "design_figures", "PartSection",
-           "step_checks", "stl_checks", "tooth_name", "UM"]
-
-UM = 1e-3   # mm
-
-
-@dataclass(frozen=True)
-class VerifyTolerances:
-    """How close a file must be to its design (mm).
-
-    Attributes
-    ----------
-    radius : float
-        Tip and root radius of every tooth (1 um).
-    face_width : float
-        Axial length of every tooth (1 um).
-    flank : float
-        Normal deviation of every flank from the design's profile (1 um); the built CS flank
-        is a two-arc fit to the conjugate points, 0.1 um from them on the reference gear.
-    stl_rounding : float
-        Added to the chordal tolerance for the STL section: a binary STL stores float32,
-        2 nm at the CS outside (5 nm).
-    """
-
-    radius: float = 1e-3
-    face_width: float = 1e-3
-    flank: float = 1e-3
-    stl_rounding: float = 5e-6
+__all__ = ["DesignFigures", "design_figures", "PartSection", "step_checks", "stl_checks",
+           "tooth_name"]
 
 
 def _um(value: float) -> str:
@@ -80,37 +63,24 @@ class DesignFigures:
     stl_tolerance: float
 
 
-def design_figures(design) -> DesignFigures:
-    """The design's figures for the files, from the design alone: it solves the exact
-    principle and fits the CS flank (about a second).
-
-    Raises
-    ------
-    DesignError
-        When the design cannot be solved, fitted or its parts cannot be made.
-    """
-    from strainwave.cad.outline import active_cs_flank, circular_spline_outline
-    from strainwave.cad.params import flexspline_root_radius, flexspline_tip_radius
-    from strainwave.profiles import DCAProfile
-
-    gear = design.gear
-    fs_dims = design.flexspline.resolve(gear)
-    cs_dims = design.circular_spline.resolve(gear, fs_dims)
-    active = active_cs_flank(gear, design.solver)
-    offset = design.circular_spline.flank_offset
-    cs_outline = circular_spline_outline(gear, active.flank.offset(offset), cs_dims)
+def design_figures(design, layout) -> DesignFigures:
+    """The design's figures for the files, from the design and its ``layout``
+    (:class:`~strainwave.cad.layout.DriveLayout`: the resolved dimensions and the CS flank
+    as the circular spline is made, the exact principle's active-point fit)."""
+    gear, flank = layout.gear, layout.flank
     profile = DCAProfile(gear.tooth)
     fs_flank = profile.evaluate(np.linspace(0.0, profile.length, 400)).point \
         + np.array([0.0, gear.neutral_radius])
     return DesignFigures(
         teeth={"flexspline": gear.flexspline_teeth, "circular_spline": gear.circular_spline_teeth},
-        tip={"flexspline": flexspline_tip_radius(gear), "circular_spline": cs_outline.tip_radius},
-        root={"flexspline": flexspline_root_radius(gear),
-              "circular_spline": cs_outline.root_radius},
-        face_width={"flexspline": fs_dims.face_width, "circular_spline": cs_dims.face_width},
+        tip={"flexspline": flexspline_tip_radius(gear), "circular_spline": flank.tip_radius},
+        root={"flexspline": flexspline_root_radius(gear), "circular_spline": flank.root_radius},
+        face_width={"flexspline": layout.flexspline.face_width,
+                    "circular_spline": layout.circular_spline.face_width},
         right_flank={"flexspline": fs_flank,
-                     "circular_spline": np.vstack([active.concave_points, active.convex_points])},
-        flank_offset=offset, stl_tolerance=design.export.stl_tolerance)
+                     "circular_spline": np.vstack([flank.fit.concave_points,
+                                                   flank.fit.convex_points])},
+        flank_offset=flank.offset, stl_tolerance=design.export.stl_tolerance)
 
 
 def tooth_name(part: str, tooth: int, side: int | None = None, z: int = 0) -> str:
@@ -156,13 +126,10 @@ class PartSection:
     deviation: Any
 
 
-def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
+def step_checks(part: str, step, expected: DesignFigures, tol: VerifyParams,
                  checks: list[Check], figures: dict[str, Any]) -> PartSection | None:
     """The checks of one STEP file (appended to ``checks``); its section for the STL and
     interference checks, None when it has no solid or no section could be cut."""
-    from strainwave.cad.file_geometry import count_teeth, flank_deviation, tooth_radii
-    from strainwave.cad.part_files import SectionError, axial_extents, section_loops
-
     name, z = f"{part}.step", expected.teeth[part]
     many = f"; the checks below use the largest, solid {step.main + 1}" \
         if len(step.solids) > 1 else ""
@@ -184,9 +151,10 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
     k, error = _worst(widths, width)
     found = "no material on its centre line" if np.isnan(widths[k]) else \
         f"{widths[k]:.6f} mm ({_um(widths[k] - width)})"
-    checks.append(Check(f"{name}: face width of every tooth", error / UM, tol.face_width / UM,
-                        "um", detail=f"largest deviation at {tooth_name(part, k)}: {found}, "
-                                     f"design {width:.6f} mm (probed at r = {mid_depth:.4f} mm)"))
+    checks.append(Check(f"{name}: face width of every tooth", error / UM,
+                        tol.face_width_tolerance / UM, "um",
+                        detail=f"largest deviation at {tooth_name(part, k)}: {found}, design "
+                               f"{width:.6f} mm (probed at r = {mid_depth:.4f} mm)"))
     hit = [e for e in extents if e is not None]
     figures["face_width_mm"] = _span(widths)
     # The section in the middle of the teeth as the file has them.
@@ -212,7 +180,7 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
         found = "no point of the section in its sector" if np.isnan(values[k]) else \
             f"{values[k]:.6f} mm ({_um(values[k] - design_value)})"
         checks.append(Check(f"{name}: {what} radius of every tooth", error / UM,
-                            tol.radius / UM, "um",
+                            tol.radius_tolerance / UM, "um",
                             detail=f"largest deviation at {where}: {found}, design "
                                    f"{design_value:.6f} mm"))
         figures[f"{what}_radius_mm"] = _span(values)
@@ -225,7 +193,7 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
         "the conjugate profile (the exact principle's active CTP)"
     moved = f", moved by circular_spline.flank_offset = {shift / UM:g} um" if shift else ""
     checks.append(Check(f"{name}: flank of every tooth against {profile}", abs(worst) / UM,
-                        tol.flank / UM, "um",
+                        tol.flank_tolerance / UM, "um",
                         detail=f"largest normal deviation at {tooth_name(part, k, side, z)}: "
                                f"{_um(worst)}, "
                                f"{'material added' if worst > 0 else 'material missing'}"
@@ -237,12 +205,9 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyTolerances,
 
 
 def stl_checks(part: str, mesh, step, cut: PartSection | None, expected: DesignFigures,
-               tol: VerifyTolerances, checks: list[Check], figures: dict[str, Any]) -> None:
+               checks: list[Check], figures: dict[str, Any]) -> None:
     """The checks of one STL file against the STEP file of the same part (appended to
     ``checks``)."""
-    from strainwave.cad.file_geometry import distance_to_loops, nearest_tooth
-    from strainwave.cad.part_files import stl_section_points
-
     name = f"{part}.stl"
     chordal = expected.stl_tolerance
     closed = bool(mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0)
@@ -269,10 +234,10 @@ def stl_checks(part: str, mesh, step, cut: PartSection | None, expected: DesignF
             where = "nowhere: the STL has no facet at that height"
         checks.append(Check(f"{name}: section at z = {cut.section.z:.4f} mm within the chordal "
                             "tolerance of the STEP section", value / UM,
-                            (chordal + tol.stl_rounding) / UM, "um",
+                            (chordal + STL_ROUNDING) / UM, "um",
                             detail=f"largest distance {where}; {len(points)} points; "
                                    f"export.stl_tolerance = {chordal / UM:g} um + float32 "
-                                   f"rounding {tol.stl_rounding / UM:g} um"))
+                                   f"rounding {STL_ROUNDING / UM:g} um"))
         figures["section_deviation_um"] = value / UM
     if step.solids:
         exact = step.volumes[step.main]

@@ -24,8 +24,9 @@ import numpy as np
 
 from .report import Check
 
-__all__ = ["CSV_COLUMNS", "interference_verdict", "check_to_dict", "write_interference_csv", "AssemblyFile",
-           "write_interference_assembly", "CS_COLOUR", "FS_COLOUR", "OVERLAP_COLOUR"]
+__all__ = ["CSV_COLUMNS", "interference_verdict", "check_to_dict", "write_interference_csv",
+           "AssemblyFile", "write_interference_assembly", "CS_COLOUR", "FS_COLOUR",
+           "OVERLAP_COLOUR"]
 
 CSV_COLUMNS = ("wg_angle_deg", "overlap_area_mm2", "overlap_volume_mm3", "min_clearance_um",
                "fs_tooth", "cs_tooth")

@@ -4,9 +4,13 @@
 (and ``assembly.step`` when present): a file that cannot be read at all is refused there,
 before any work. :func:`verify_parts` then runs the file checks of
 :mod:`strainwave.export.file_checks`, and checks the pair: the 2D clearance sweep over one WG
-turn on the sections cut from the two STEP files (``check.angles``, ``check.principle``,
-``check.tolerance`` of the design). It writes nothing; the command prints the checks or a
+turn on the sections cut from the two STEP files, the 2D sweep of ``strainwave check``
+(:func:`strainwave.cad.check.sweep_sections`, with the design's ``check.angles``,
+``check.principle`` and ``check.tolerance``). It writes nothing; the command prints the checks or a
 JSON object (:func:`result_to_dict`, the checks as ``report.json`` has them).
+
+The CAD kernel (OCP, for :mod:`strainwave.cad.part_files`) loads when the files are opened,
+not when this module is imported: the command refuses bad options before that.
 """
 
 from __future__ import annotations
@@ -18,7 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from .file_checks import UM, VerifyTolerances
+from strainwave.cad.check import CheckSettings
+from strainwave.cad.file_geometry import STL_ROUNDING, UM, sweep_file_sections
+from strainwave.cad.params import VerifyParams
+from strainwave.cad.placement import distinct_angles
 from .progress import Progress
 from .report import Check
 
@@ -44,7 +51,7 @@ class VerifyResult:
     folder: Path
     checks: list[Check]
     figures: dict[str, Any] = field(default_factory=dict)
-    tolerances: VerifyTolerances = VerifyTolerances()
+    tolerances: VerifyParams = VerifyParams()
 
     @property
     def failed(self) -> list[Check]:
@@ -60,23 +67,21 @@ def _interference_check(design, cuts: dict, progress: Progress,
                         checks: list[Check], figures: dict[str, Any]) -> None:
     """The 2D sweep on the files' sections: the FS tooth and the CS tooth space that add the
     most material, each patterned around its ring."""
-    from strainwave.cad.file_geometry import sweep_file_sections
-
     fs_cut, cs_cut = cuts["flexspline"], cuts["circular_spline"]
     name = "interference: the files' teeth over one WG turn (2D sweep on their sections)"
     if fs_cut is None or cs_cut is None:
         checks.append(Check(name, 0, 1, "sections", at_least=True,
                             detail="needs a mid-face section of both STEP solids"))
         return
-    gear, params = design.gear, design.check
+    settings = CheckSettings.of(design.check, design.export)
     fs_tooth, cs_space = _most_material(fs_cut), _most_material(cs_cut)
     outer = max(float(np.hypot(*loop.T).max()) for loop in cs_cut.section.loops)
-    angles = np.linspace(0.0, 2 * math.pi, params.angles, endpoint=False)
-    with progress.stage(f"2D clearance sweep on the files' sections, {params.angles} WG "
-                        f"angles") as bar:
+    count = len(settings.angles)
+    with progress.stage(f"2D clearance sweep on the files' sections, {count} WG angles "
+                        f"({distinct_angles(design.gear, count)} distinct)") as bar:
         try:
-            sweep = sweep_file_sections(gear, params.principle, fs_cut.loop, cs_cut.loop, outer,
-                                        fs_tooth, cs_space, angles, progress=bar)
+            sweep = sweep_file_sections(design.gear, settings, fs_cut.loop, cs_cut.loop, outer,
+                                        fs_tooth, cs_space, progress=bar)
         except ValueError as err:
             checks.append(Check(name, 0, 1, "sweeps", at_least=True,
                                 detail=f"the files' teeth cannot be taken apart: {err}"))
@@ -84,19 +89,21 @@ def _interference_check(design, cuts: dict, progress: Progress,
     k = int(np.argmin(sweep.min_clearance))
     depth = max(0.0, -float(sweep.min_clearance[k]))
     fs_placed, cs_placed = sweep.clearance_pair[k]
+    distinct = len(sweep.angles)
     checks.append(Check(
-        name, depth / UM, params.tolerance / UM, "um",
+        name, depth / UM, settings.tolerance / UM, "um",
         detail=f"deepest overlap {depth / UM:.3f} um (smallest clearance "
                f"{sweep.min_clearance[k] / UM:+.3f} um) at WG {math.degrees(sweep.angles[k]):.2f}"
-               f" deg, FS tooth {fs_placed} against CS tooth {cs_placed}; {params.principle} "
-               f"deformation; the files' FS tooth {fs_tooth} and CS tooth space {cs_space} (the "
-               f"most material), each patterned around its ring"))
+               f" deg, FS tooth {fs_placed} against CS tooth {cs_placed}; {settings.principle} "
+               f"deformation, {count} WG angles (the first {distinct} swept: the others place "
+               f"the patterned teeth as one of those does); the files' FS tooth {fs_tooth} and "
+               f"CS tooth space {cs_space} (the most material), each patterned around its ring"))
     figures["interference"] = {
-        "angles": int(params.angles), "principle": params.principle,
+        "angles": count, "distinct_angles": distinct, "principle": settings.principle,
         "min_clearance_um": float(sweep.min_clearance[k] / UM),
         "angle_deg": float(math.degrees(sweep.angles[k])), "fs_tooth": int(fs_placed),
         "cs_tooth": int(cs_placed), "file_fs_tooth": fs_tooth, "file_cs_space": cs_space,
-        "tolerance_um": params.tolerance / UM}
+        "tolerance_um": settings.tolerance / UM}
 
 
 def _assembly_checks(assembly, cs_step, checks: list[Check], figures: dict[str, Any]) -> None:
@@ -158,10 +165,10 @@ def open_part_files(folder: Path) -> PartFiles:
     return PartFiles(folder=folder, steps=steps, meshes=meshes, assembly=assembly)
 
 
-def verify_parts(design, expected, files: PartFiles, progress: Progress,
-                 tolerances: VerifyTolerances = VerifyTolerances()) -> VerifyResult:
+def verify_parts(design, expected, files: PartFiles, progress: Progress) -> VerifyResult:
     """Every check of the opened part ``files`` against ``design``, whose figures
-    :func:`~strainwave.export.file_checks.design_figures` gives (``expected``).
+    :func:`~strainwave.export.file_checks.design_figures` gives (``expected``), to the
+    design's ``[verify]`` tolerances.
 
     Raises
     ------
@@ -177,19 +184,19 @@ def verify_parts(design, expected, files: PartFiles, progress: Progress,
         with progress.stage(f"reading {part}.step, its section and teeth"):
             steps[part] = files.steps[part].part()
             figures[f"{part}.step"] = {}
-            cuts[part] = step_checks(part, steps[part], expected, tolerances, checks,
+            cuts[part] = step_checks(part, steps[part], expected, design.verify, checks,
                                      figures[f"{part}.step"])
     for part in PART_NAMES:
         with progress.stage(f"{part}.stl against {part}.step"):
             figures[f"{part}.stl"] = {}
-            stl_checks(part, files.meshes[part], steps[part], cuts[part], expected, tolerances,
-                       checks, figures[f"{part}.stl"])
+            stl_checks(part, files.meshes[part], steps[part], cuts[part], expected, checks,
+                       figures[f"{part}.stl"])
     _interference_check(design, cuts, progress, checks, figures)
     if files.assembly is not None:
         with progress.stage(f"reading {ASSEMBLY_FILE}"):
             _assembly_checks(files.assembly, steps["circular_spline"], checks, figures)
     return VerifyResult(design=design.name, folder=files.folder, checks=checks,
-                        figures=figures, tolerances=tolerances)
+                        figures=figures, tolerances=design.verify)
 
 
 def result_to_dict(result: VerifyResult) -> dict[str, Any]:
@@ -201,8 +208,10 @@ def result_to_dict(result: VerifyResult) -> dict[str, Any]:
             "checks": [c.as_dict() for c in result.checks],
             "failed": [c.name for c in result.failed],
             "figures": result.figures,
-            "tolerances_um": {"radius": tol.radius / UM, "face_width": tol.face_width / UM,
-                              "flank": tol.flank / UM, "stl_rounding": tol.stl_rounding / UM}}
+            "tolerances_um": {"radius": tol.radius_tolerance / UM,
+                              "face_width": tol.face_width_tolerance / UM,
+                              "flank": tol.flank_tolerance / UM,
+                              "stl_rounding": STL_ROUNDING / UM}}
 
 
 def check_lines(checks: list[Check]) -> list[str]:

@@ -82,6 +82,7 @@ SECTIONS: dict[str, str] = {
     "circular_spline": "CS part",
     "check": "strainwave check: interference of the deformed FS with the CS",
     "export": "STL tessellation",
+    "verify": "strainwave verify: how close the part files on disk must be to the design",
 }
 
 _H_LOW, _H_HIGH = WHOLE_DEPTH_MODULES
@@ -185,6 +186,12 @@ KEYS: dict[str, Key] = {k.dotted: k for k in (
         Bounds(1e-5, 0.1), default=1e-3),
     Key("export", "stl_angular_tolerance_deg", "angle", "angle between neighbouring facets",
         Bounds(0.5, 45.0), default=5.0),
+    Key("verify", "radius_tolerance", "length", "tip and root radius of every tooth in the "
+        "STEP files", Bounds(0.0, 0.1, low_open=True), default=1e-3),
+    Key("verify", "face_width_tolerance", "length", "axial length of every tooth in the STEP "
+        "files", Bounds(0.0, 0.1, low_open=True), default=1e-3),
+    Key("verify", "flank_tolerance", "length", "normal deviation of the STEP files' flanks "
+        "from the design", Bounds(0.0, 0.1, low_open=True), default=1e-3),
 )}
 _BY_PARAMETER = {k.parameter: k for k in KEYS.values()}
 

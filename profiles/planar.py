@@ -15,7 +15,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 __all__ = ["rotate", "rotation_matrix", "polar_angle", "arc_points", "signed_area",
-           "counter_clockwise", "segment_distance", "polyline_distance", "PolylineDistance"]
+           "counter_clockwise", "inside_polygon", "segment_distance", "polyline_distance",
+           "PolylineDistance"]
 
 
 def rotate(points: np.ndarray, angle: float | np.ndarray) -> np.ndarray:
@@ -81,6 +82,24 @@ def signed_area(polygon: np.ndarray) -> float:
 def counter_clockwise(polygon: np.ndarray) -> np.ndarray:
     """The polygon with its vertices in counter-clockwise order (reversed if clockwise)."""
     return polygon if signed_area(polygon) > 0 else polygon[::-1]
+
+
+def inside_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """Even-odd test of points (..., 2) against one polygon (n, 2): True inside.
+
+    Examples
+    --------
+    >>> square = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])
+    >>> inside_polygon(np.array([[1.0, 0.5], [3.0, 0.5]]), square)
+    array([ True, False])
+    """
+    points = np.asarray(points, dtype=float)
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    px, py = points[..., None, 0], points[..., None, 1]
+    crosses = (a[:, 1] > py) != (b[:, 1] > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = a[:, 0] + (py - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return np.count_nonzero(crosses & (px < x_at), axis=-1) % 2 == 1
 
 
 def segment_distance(points: np.ndarray, start: np.ndarray, direction: np.ndarray) -> np.ndarray:

@@ -1,36 +1,40 @@
-"""`strainwave verify`: the reference build's part files verify clean, and each bad file is
-caught with a message that names the file, the tooth and the figure.
+"""`strainwave verify`, the cheap part (the default run): the reference build's flexspline
+files pass every file check, and the bad files that can be made in memory or in a fraction
+of a second are caught with a message that names the file, the tooth and the figure.
 
-The bad files are made cheaply from the session's reference build (tests/conftest.py):
-edited where that is possible (an STL scaled by 1.001, a truncated STEP, two solids in one
-STEP, one FS tooth cut away: 159 teeth) and built only where it is not (a CS whose flank is
-offset 5 um, an FS of another design, module 0.32). Each is checked here file by file, at
-the level of :mod:`strainwave.export.file_checks` (a few seconds each); the whole command
-runs on the good folder, on one bad folder (exit 3, the JUnit file) and on the unreadable
-file (exit 2). tests/test_verify_slow.py runs the command on every bad folder.
+Only the flexspline STEP file of the session's reference build (tests/conftest.py) is read
+here, once (a few seconds: OCCT's reader, BRepCheck and one section). The controls, at the
+level of :mod:`strainwave.export.file_checks`: a solid that crosses itself, a box in inches,
+the FS STL scaled by 1.001; the 2D sweep on the file's FS tooth against the design's CS, and
+on that tooth 5 um higher; the command refuses a truncated STEP and bad options (exit 2, one
+line). tests/test_verify_slow.py runs the whole command once on the good folder and once on
+a folder with a CS 5 um too thick (exit 3, JUnit), and checks the files that take seconds to
+make (the CS 5 um thick, 159 teeth, two solids, another design) at the level of their checks.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
 from pathlib import Path
 
 import numpy as np
 import pytest
-from bad_parts import (parts_folder, write_offset_circular_spline, write_other_flexspline,
-                       write_scaled_stl, write_truncated, write_two_solids,
-                       write_without_tooth_zero)
+from bad_parts import (checks_of, failed, parts_folder, reference_figures,
+                       self_intersecting_solid, write_scaled_stl, write_truncated)
 from cli_runner import run_cli
 from junit_schema import validate_junit
 
-from strainwave.export.design import load_design
-from strainwave.export.file_checks import (UM, VerifyTolerances, design_figures, step_checks,
-                                           stl_checks)
+from strainwave.cad.check import CheckSettings, interference_sweep, sweep_sections
+from strainwave.cad.file_geometry import UM, fs_tooth_from_loop
+from strainwave.cad.params import CheckParams, ExportParams
+from strainwave.cad.sections import cs_local_geometry, fs_tooth_outline
+from strainwave.export.file_checks import stl_checks
 from strainwave.profiles import REFERENCE_GEAR
 
 GEAR = REFERENCE_GEAR
+#: The outside radius of the reference CS (mm), as its STEP file has it.
+CS_OUTSIDE = 33.6071195
 
 
 # -- fixtures --------------------------------------------------------------------------------
@@ -41,159 +45,113 @@ def good(reference_build) -> Path:
 
 
 @pytest.fixture(scope="module")
-def expected():
-    return design_figures(load_design())
+def reference():
+    """(design, layout, DesignFigures) of the reference design."""
+    return reference_figures()
 
 
-def checks_of(part: str, step, expected) -> tuple[dict, object]:
-    """The STEP checks of one file (a path or a read StepPart) by name, and its section."""
+@pytest.fixture(scope="module")
+def good_fs(good, reference):
+    """The reference build's flexspline.step, read once: (StepPart, checks by name,
+    PartSection)."""
     from strainwave.cad.part_files import read_step
 
+    step = read_step(good / "flexspline.step")
+    return (step, *checks_of("flexspline", step, reference[2]))
+
+
+def fs_stl_checks(mesh, good_fs, expected) -> dict:
+    step, _, cut = good_fs
     found: list = []
-    figures: dict = {}
-    step = read_step(step) if isinstance(step, Path) else step
-    cut = step_checks(part, step, expected, VerifyTolerances(), found, figures)
-    # Whatever the file, --json can print it (no inf, no NaN).
-    json.dumps([c.as_dict() for c in found] + [figures], allow_nan=False)
-    return {c.name.split(": ", 1)[1]: c for c in found}, cut
-
-
-def failed(checks: dict) -> set[str]:
-    return {name for name, c in checks.items() if not c.passed}
-
-
-@pytest.fixture(scope="module")
-def good_steps(good) -> dict:
-    """The reference build's STEP files, read once: {part: StepPart}."""
-    from strainwave.cad.part_files import read_step
-
-    return {part: read_step(good / f"{part}.step") for part in ("flexspline", "circular_spline")}
-
-
-@pytest.fixture(scope="module")
-def good_fs(good_steps, expected):
-    return checks_of("flexspline", good_steps["flexspline"], expected)
-
-
-@pytest.fixture(scope="module")
-def offset_cs(tmp_path_factory):
-    """The CS built 5 um too thick (circular_spline.flank_offset = -0.005), read back."""
-    from strainwave.cad.part_files import read_step
-
-    path = tmp_path_factory.mktemp("offset-cs") / "circular_spline.step"
-    return read_step(write_offset_circular_spline(path))
+    stl_checks("flexspline", mesh, step, cut, expected, found, {})
+    return {c.name.split(": ", 1)[1]: c for c in found}
 
 
 # -- the good files --------------------------------------------------------------------------
 
-def test_reference_parts_verify_clean(good, tmp_path, reference_build):
-    junit = tmp_path / "verify.xml"
-    done = run_cli("verify", "--parts", good, "--json", "--junit", junit)
-    assert done.returncode == 0, done.stderr[-2000:]
-    data = json.loads(done.stdout)
-    assert data["passed"] and not data["failed"]
-    names = [c["name"] for c in data["checks"]]
-    assert len(names) == len(set(names)) == 25
-    assert all(c["passed"] for c in data["checks"])
-    # The figures the README states for the built files, measured here on the files.
-    figure = {c["name"]: c for c in data["checks"]}
-    assert figure["flexspline.step: teeth counted on the section at z = 4.0640 mm"]["value"] \
-        == 160
-    assert figure["circular_spline.step: teeth counted on the section at z = 4.0640 mm"][
-        "value"] == 162
-    cs_flank = next(c for c in data["checks"] if c["name"].startswith(
-        "circular_spline.step: flank"))
-    assert 0.01 < cs_flank["value"] < 0.2          # the arc fit's residual against the CTP
-    # The sweep on the files' sections finds what the build's check found on its sections.
+def test_the_reference_flexspline_files_pass_every_file_check(good, good_fs, reference):
+    from strainwave.cad.part_files import read_stl
+
+    _, checks, _ = good_fs
+    assert len(checks) == 8 and not failed(checks)
+    assert checks["teeth counted on the section at z = 4.0640 mm"].value == 160
+    assert checks["flank of every tooth against the DCA profile"].value < 0.01   # 5 um chords
+    stl = fs_stl_checks(read_stl(good / "flexspline.stl"), good_fs, reference[2])
+    assert len(stl) == 3 and not failed(stl)
+    section = next(c for name, c in stl.items() if name.startswith("section"))
+    assert 0.2 < section.value <= 1.0            # the facets sag, within the 1 um tolerance
+
+
+def test_the_reference_builds_junit_file_lists_every_check(good):
+    """The session's reference build ran with --junit (tests/conftest.py)."""
     report = json.loads((good / "report.json").read_text())
-    build_clearance = min(report["interference"]["min_clearance_um"])
-    assert data["figures"]["interference"]["min_clearance_um"] == pytest.approx(
-        build_clearance, abs=1e-3)
-    report_junit = validate_junit(junit)
-    assert report_junit.failures == [] and len(report_junit.passes) == 25
+    result = validate_junit(good.parent / "build-junit.xml")
+    assert result.failures == []
+    assert result.passes == [c["name"] for c in report["checks"]]
 
 
-# -- each bad file, file by file -------------------------------------------------------------
+# -- the sweep -------------------------------------------------------------------------------
 
-def test_circular_spline_with_its_flank_5um_off(offset_cs, expected):
-    checks, cut = checks_of("circular_spline", offset_cs, expected)
-    flank = checks["flank of every tooth against the conjugate profile (the exact principle's "
-                   "active CTP)"]
-    assert not flank.passed
-    assert 4.9 < flank.value < 5.2                  # 5 um, less the fit's 0.1 um
-    assert "CS tooth" in flank.detail and "material added" in flank.detail
-    # Every tooth carries it: the smallest deviation is 5 um too.
-    assert np.min(cut.deviation.worst) > 4.8 * UM
-    assert {"solids in the file", "the solid is valid (OCCT BRepCheck)", "lengths in mm",
-            "root radius of every tooth", "face width of every tooth"} <= (
-        set(checks) - failed(checks))
+def _settings(angles: int) -> CheckSettings:
+    return CheckSettings.of(CheckParams(angles=angles), ExportParams())
 
 
-def test_flexspline_with_159_teeth(tmp_path, good_steps, expected):
-    checks, _ = checks_of("flexspline", write_without_tooth_zero(
-        good_steps["flexspline"].solids[0], tmp_path / "flexspline.step"), expected)
-    count = next(c for name, c in checks.items() if name.startswith("teeth counted"))
-    assert count.value == 159 and not count.passed
-    tip = checks["tip radius of every tooth"]
-    assert not tip.passed and "FS tooth 0:" in tip.detail      # the tooth that is gone
-    width = checks["face width of every tooth"]
-    assert not width.passed and "FS tooth 0: no material on its centre line" in width.detail
-    assert width.value == pytest.approx(8128.0)                 # all of it missing, in um
-    assert checks["solids in the file"].passed and checks["root radius of every tooth"].passed
+def test_the_sweep_on_the_files_fs_tooth_clears_as_the_designs_and_sees_it_5um_higher(
+        good_fs, reference):
+    """At the 4 distinct of 8 WG angles, against the design's CS: the file's FS tooth clears
+    as the design's own tooth does (to 0.01 um: the file's edges are sampled every 5 um,
+    whose chords sag 0.006 um on the 0.5 mm tip arcs); the same tooth 5 um further out
+    (its section scaled about the axis) overlaps by more than the check's tolerance."""
+    _, layout, _ = reference
+    settings = _settings(8)
+    cs = cs_local_geometry(layout.flank, CS_OUTSIDE)
+    design = interference_sweep(layout, settings)
+    loop = good_fs[2].loop
+    radius = GEAR.neutral_radius + GEAR.tooth.addendum
+    for lift, low, high in ((0.0, -0.11, 0.0), (5 * UM, -5.0, -2.0)):
+        fs = fs_tooth_from_loop(loop * (1 + lift / radius), GEAR.flexspline_teeth, 0,
+                                GEAR.neutral_radius)
+        sweep = sweep_sections(GEAR, settings, fs, cs, distinct=True)
+        assert len(sweep.angles) == 4
+        assert low < sweep.min_clearance.min() / UM < high, lift
+        if lift == 0.0:
+            assert np.allclose(sweep.min_clearance, design.min_clearance[:4], rtol=0.0,
+                               atol=1e-2 * UM)
+        else:
+            assert -sweep.min_clearance.min() > settings.tolerance
 
 
-def test_flexspline_of_another_design(tmp_path, expected):
-    checks, _ = checks_of("flexspline", write_other_flexspline(tmp_path / "flexspline.step"),
-                          expected)
-    # m 0.32 instead of 0.3175: the pitch radius is 0.2 mm larger, the tooth the same.
-    tip = checks["tip radius of every tooth"]
-    assert not tip.passed and tip.value == pytest.approx(200.0, abs=2.0)
-    assert "+199." in tip.detail or "+200." in tip.detail
-    assert not checks["flank of every tooth against the DCA profile"].passed
-    assert not checks["face width of every tooth"].passed      # 0.16 d, d = 51.2 mm
-    assert checks["solids in the file"].passed
-    assert checks["teeth counted on the section at z = 4.0960 mm"].passed   # 160 as well
+def test_the_sweep_repeats_after_the_distinct_angles(reference):
+    """Of 72 WG angles the reference gear (z2 = 162) has 72 / gcd(72, 162) = 4 distinct ones:
+    angle a clears as angle a mod 4 does (to 1e-9 um), and angles 0 to 3 differ (the period
+    is not shorter; with z1 = 160 in the formula it would be 9)."""
+    _, layout, _ = reference
+    fs, cs = fs_tooth_outline(GEAR), cs_local_geometry(layout.flank, CS_OUTSIDE)
+    settings = _settings(72)
+    full = sweep_sections(GEAR, settings, fs, cs)
+    distinct = sweep_sections(GEAR, settings, fs, cs, distinct=True)
+    assert len(full.angles) == 72 and len(distinct.angles) == 4
+    assert np.allclose(full.min_clearance, np.tile(distinct.min_clearance, 18), rtol=0.0,
+                       atol=1e-12)
+    assert np.all(np.abs(np.diff(distinct.min_clearance)) > 1e-3 * UM)
+    uneven = CheckSettings(principle="exact", tolerance=5e-4, angles=(0.0, 0.1, 0.3),
+                           mesh_tolerance=1e-3, mesh_angular_tolerance=0.1, volume_angles=0)
+    with pytest.raises(ValueError, match="not evenly spread"):
+        sweep_sections(GEAR, uneven, fs, cs, distinct=True)
 
 
-def test_step_file_with_two_solids(tmp_path, good_steps, expected):
-    checks, _ = checks_of("flexspline", write_two_solids(good_steps["flexspline"].solids[0],
-                                                         tmp_path / "flexspline.step"), expected)
-    solids = checks["solids in the file"]
-    assert solids.value == 2 and not solids.passed
-    assert "the checks below use the largest" in solids.detail
-    assert failed(checks) == {"solids in the file"}
+# -- bad files, at the level of their checks -------------------------------------------------
+
+def test_a_self_intersecting_solid_is_invalid(tmp_path, reference):
+    from strainwave.export.cad_files import write_step
+
+    path = write_step(self_intersecting_solid(), tmp_path / "flexspline.step", "flexspline")
+    checks, _ = checks_of("flexspline", path, reference[2])
+    assert checks["solids in the file"].passed                   # one solid, read from disk
+    assert not checks["the solid is valid (OCCT BRepCheck)"].passed
 
 
-def test_scaled_stl(tmp_path, good, good_steps, good_fs, expected):
-    from strainwave.cad.part_files import read_stl
-
-    stl = read_stl(write_scaled_stl(good / "flexspline.stl", tmp_path / "flexspline.stl"))
-    found: list = []
-    stl_checks("flexspline", stl, good_steps["flexspline"], good_fs[1], expected,
-               VerifyTolerances(), found, {})
-    checks = {c.name.split(": ", 1)[1]: c for c in found}
-    section = next(c for name, c in checks.items() if name.startswith("section"))
-    # 1.001 x 25.6 mm: 25 um off at the tips.
-    assert not section.passed and 24.0 < section.value < 26.0
-    assert "FS tooth" in section.detail
-    volume = checks["volume against the STEP solid"]
-    # 1.001^3 - 1 = +3.0e-03, on top of the good STL's +1.3e-04
-    assert not volume.passed and "(+3.13e-03)" in volume.detail
-    assert checks["watertight, consistently wound, facing outwards"].passed
-
-
-def test_stl_checks_pass_on_the_good_stl(good, good_steps, good_fs, expected):
-    from strainwave.cad.part_files import read_stl
-
-    found: list = []
-    stl_checks("flexspline", read_stl(good / "flexspline.stl"), good_steps["flexspline"],
-               good_fs[1], expected, VerifyTolerances(), found, {})
-    assert len(found) == 3 and all(c.passed for c in found)
-    section = next(c for c in found if "section" in c.name)
-    assert 0.2 < section.value <= 1.0        # the facets sag, within the 1 um tolerance
-
-
-def test_a_box_in_inches_fails_every_gear_check(tmp_path, expected):
+def test_a_box_in_inches_fails_every_gear_check(tmp_path, reference):
     """Not a gear and not in mm: every check that measures teeth fails, nothing raises."""
     from build123d import Box
     from OCP.Interface import Interface_Static
@@ -206,31 +164,29 @@ def test_a_box_in_inches_fails_every_gear_check(tmp_path, expected):
         writer.Write(str(tmp_path / "box.step"))
     finally:
         Interface_Static.SetCVal_s("write.step.unit", "MM")
-    checks, _ = checks_of("flexspline", tmp_path / "box.step", expected)
+    checks, _ = checks_of("flexspline", tmp_path / "box.step", reference[2])
     assert checks["lengths in mm"].detail.lower() == "the file declares inch"
     assert failed(checks) >= {"lengths in mm", "face width of every tooth"}
     assert checks["solids in the file"].passed
+    assert checks["the solid is valid (OCCT BRepCheck)"].passed
 
 
-# -- the command -----------------------------------------------------------------------------
+def test_an_stl_scaled_by_1001(tmp_path, good, good_fs, reference):
+    from strainwave.cad.part_files import read_stl
 
-def test_a_failing_run_exits_3_and_its_junit_lists_the_failures(tmp_path, good):
-    folder = parts_folder(good, tmp_path / "parts", flexspline_stl=write_scaled_stl(
-        good / "flexspline.stl", tmp_path / "scaled.stl"))
-    junit = tmp_path / "out" / "verify.xml"
-    done = run_cli("verify", "--parts", folder, "--junit", junit, "--set", "check.angles=24")
-    assert done.returncode == 3, done.stderr[-2000:]
-    assert "FAIL  flexspline.stl: section at z = 4.0640 mm" in done.stdout
-    assert "verify: 21 of 23 checks pass" in done.stdout        # no assembly.step here
-    result = validate_junit(junit)
-    failing = [line.split("FAIL  ", 1)[1].split(": ", 2) for line in done.stdout.splitlines()
-               if "FAIL  " in line]
-    assert sorted(result.failures) == sorted(": ".join(f[:2]) for f in failing)
-    assert len(result.passes) == 21
-    assert result.failures == ["flexspline.stl: section at z = 4.0640 mm within the chordal "
-                               "tolerance of the STEP section",
-                               "flexspline.stl: volume against the STEP solid"]
+    stl = read_stl(write_scaled_stl(good / "flexspline.stl", tmp_path / "flexspline.stl"))
+    checks = fs_stl_checks(stl, good_fs, reference[2])
+    section = next(c for name, c in checks.items() if name.startswith("section"))
+    # 1.001 x 25.6 mm: 25 um off at the tips.
+    assert not section.passed and 24.0 < section.value < 26.0
+    assert "FS tooth" in section.detail
+    volume = checks["volume against the STEP solid"]
+    # 1.001^3 - 1 = +3.0e-03, on top of the good STL's +1.3e-04
+    assert not volume.passed and "(+3.13e-03)" in volume.detail
+    assert checks["watertight, consistently wound, facing outwards"].passed
 
+
+# -- the command: bad input ------------------------------------------------------------------
 
 def test_a_truncated_step_is_bad_input(tmp_path, good):
     folder = parts_folder(good, tmp_path / "parts", flexspline_step=write_truncated(
@@ -247,7 +203,8 @@ def test_a_truncated_step_is_bad_input(tmp_path, good):
     assert not junit.exists() and done.stdout == ""
 
 
-@pytest.mark.parametrize("case", ["not-a-folder", "missing-stl", "junit-is-a-folder"])
+@pytest.mark.parametrize("case", ["not-a-folder", "missing-stl", "junit-is-a-folder",
+                                  "flank-tolerance-0"])
 def test_bad_options_are_one_line_and_exit_2(tmp_path, good, case):
     args = ["verify", "--parts", good]
     if case == "not-a-folder":
@@ -258,14 +215,18 @@ def test_bad_options_are_one_line_and_exit_2(tmp_path, good, case):
         for name in ("flexspline.step", "circular_spline.step", "flexspline.stl"):
             os.symlink(good / name, folder / name)
         args = ["verify", "--parts", folder]
-    else:
+    elif case == "junit-is-a-folder":
         args += ["--junit", tmp_path]
+    else:
+        args += ["--set", "verify.flank_tolerance=0"]
     done = run_cli(*args)
     assert done.returncode == 2 and done.stdout == ""
     assert len(done.stderr.strip().splitlines()) == 1
     message = done.stderr.strip()
     assert {"not-a-folder": "is not a folder", "missing-stl": "circular_spline.stl missing",
-            "junit-is-a-folder": "is a folder"}[case] in message
+            "junit-is-a-folder": "is a folder",
+            "flank-tolerance-0": "verify.flank_tolerance = 0 mm: must lie in (0, 0.1] mm"}[
+        case] in message
 
 
 @pytest.mark.parametrize("command", ["verify", "build", "check"])
@@ -277,29 +238,3 @@ def test_help_states_the_exit_codes(command):
             "input, 130 interrupted.") in text
     assert "--junit FILE" in text
     assert ("--no-fail-on-check" in text) == (command == "build")
-
-
-def test_the_reference_builds_junit_file_lists_every_check(good):
-    """The session's reference build ran with --junit (tests/conftest.py)."""
-    report = json.loads((good / "report.json").read_text())
-    result = validate_junit(good.parent / "build-junit.xml")
-    assert result.failures == []
-    assert result.passes == [c["name"] for c in report["checks"]]
-
-
-def test_sweep_on_the_files_sections_sees_a_5um_thicker_cs(good_steps, good_fs, offset_cs):
-    """The interference check's own controls, on a few WG angles: the good sections clear
-    (the fit's -0.1 um), the CS 5 um too thick overlaps by 5 um."""
-    from strainwave.cad.file_geometry import sweep_file_sections
-    from strainwave.cad.part_files import section_loops
-
-    fs = good_fs[1].loop
-    angles = np.radians([0.0, 90.0, 170.0])
-    for name, step, low, high in (("good", good_steps["circular_spline"], -0.11, 0.0),
-                                  ("5 um thicker", offset_cs, -5.2, -4.9)):
-        section = section_loops(step.solids[0], 4.064)
-        outer = max(np.hypot(*p.T).max() for p in section.loops)
-        assert math.isclose(outer, 33.6071195, abs_tol=1e-6)
-        sweep = sweep_file_sections(GEAR, "exact", fs, section.loops[section.toothed()], outer,
-                                    0, 0, angles)
-        assert low < sweep.min_clearance.min() / UM < high, name

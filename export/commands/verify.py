@@ -60,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
                          f"{', '.join(REQUIRED_FILES)})")
     if problem := junit_problem(args.junit):
         raise InputError(problem)
+    from strainwave.cad.flank import active_cs_flank
+    from strainwave.cad.layout import drive_layout
     from strainwave.cad.part_files import PartFileError
 
     from ..file_checks import design_figures
@@ -72,9 +74,11 @@ def run(args: argparse.Namespace) -> int:
     except PartFileError as err:
         raise InputError(f"--parts {str(folder)!r}: {err}") from None
     try:
-        expected = design_figures(design)
+        layout = drive_layout(design.gear, active_cs_flank(design.gear, design.solver),
+                              design.flexspline, design.circular_spline)
     except DesignError as err:
         raise design_error(design, "verified against", err) from None
+    expected = design_figures(design, layout)
     progress = Progress("strainwave verify")
     try:
         result = verify_parts(design, expected, files, progress)
