@@ -110,6 +110,11 @@ def _worst(values: np.ndarray, design: float) -> tuple[int, float]:
     return k, float(error[k])
 
 
+def _found(value: float, design: float, missing: str) -> str:
+    """A measured value (mm) and its deviation from ``design``, or ``missing`` for a NaN."""
+    return missing if np.isnan(value) else f"{value:.6f} mm ({_um(value - design)})"
+
+
 def _span(values: np.ndarray) -> list[float] | None:
     """[smallest, largest] of the measured values (mm), None when none was measured."""
     measured = values[~np.isnan(values)]
@@ -149,8 +154,7 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyParams,
     extents = axial_extents(solid, _probe_points(part, z, mid_depth))
     widths = np.array([np.nan if e is None else e[1] - e[0] for e in extents])
     k, error = _worst(widths, width)
-    found = "no material on its centre line" if np.isnan(widths[k]) else \
-        f"{widths[k]:.6f} mm ({_um(widths[k] - width)})"
+    found = _found(widths[k], width, "no material on its centre line")
     checks.append(Check(f"{name}: face width of every tooth", error / UM,
                         tol.face_width_tolerance / UM, "um",
                         detail=f"largest deviation at {tooth_name(part, k)}: {found}, design "
@@ -177,8 +181,7 @@ def step_checks(part: str, step, expected: DesignFigures, tol: VerifyParams,
         k, error = _worst(values, design_value)
         where = f"tooth space {k}" if what == "root" and part == "circular_spline" \
             else tooth_name(part, k)
-        found = "no point of the section in its sector" if np.isnan(values[k]) else \
-            f"{values[k]:.6f} mm ({_um(values[k] - design_value)})"
+        found = _found(values[k], design_value, "no point of the section in its sector")
         checks.append(Check(f"{name}: {what} radius of every tooth", error / UM,
                             tol.radius_tolerance / UM, "um",
                             detail=f"largest deviation at {where}: {found}, design "

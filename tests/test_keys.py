@@ -9,7 +9,8 @@ import math
 
 import pytest
 
-from strainwave.cad.params import CheckParams, CircularSplineParams, ExportParams, FlexsplineParams
+from strainwave.cad.params import (CheckParams, CircularSplineParams, ExportParams,
+                                   FlexsplineParams, VerifyParams)
 from strainwave.export.commands.common import design_error
 from strainwave.export.design import (DesignFileError, check_value, design_from_mapping,
                                       preset_design)
@@ -21,7 +22,7 @@ from strainwave.profiles.keys import KEYS, key_for_parameter, toml_message
 OWNERS = {"gear": REFERENCE_GEAR, "tooth": REFERENCE_GEAR.tooth,
           "wave_generator": REFERENCE_GEAR.wave_generator, "solver": SolverParams(),
           "flexspline": FlexsplineParams(), "circular_spline": CircularSplineParams(),
-          "check": CheckParams(), "export": ExportParams()}
+          "check": CheckParams(), "export": ExportParams(), "verify": VerifyParams()}
 RANGED = [k for k in KEYS.values() if k.bounds is not None or k.choices]
 
 

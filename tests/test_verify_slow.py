@@ -39,31 +39,26 @@ CS_FLANK = ("flank of every tooth against the conjugate profile (the exact princ
 
 
 @pytest.fixture(scope="module")
-def good(reference_build) -> Path:
-    return reference_build[0]
-
-
-@pytest.fixture(scope="module")
 def reference():
     """(design, layout, DesignFigures) of the reference design."""
     return reference_figures()
 
 
 @pytest.fixture(scope="module")
-def good_run(good, tmp_path_factory):
+def good_run(reference_build, tmp_path_factory):
     """`strainwave verify --json --junit` on the reference build's folder, once:
     (completed process, its JSON, the validated JUnit file)."""
     junit = tmp_path_factory.mktemp("verify-good") / "verify.xml"
-    done = run_cli("verify", "--parts", good, "--json", "--junit", junit)
+    done = run_cli("verify", "--parts", reference_build[0], "--json", "--junit", junit)
     assert done.returncode == 0, done.stderr[-2000:]
     return done, json.loads(done.stdout), validate_junit(junit)
 
 
 @pytest.fixture(scope="module")
-def good_steps(good) -> dict:
+def good_steps(reference_build) -> dict:
     from strainwave.cad.part_files import read_step
 
-    return {part: read_step(good / f"{part}.step")
+    return {part: read_step(reference_build[0] / f"{part}.step")
             for part in ("flexspline", "circular_spline")}
 
 
@@ -83,7 +78,7 @@ def thick_cs(thick_cs_file, reference):
 
 # -- the whole command -----------------------------------------------------------------------
 
-def test_the_reference_parts_verify_clean(good_run, good):
+def test_the_reference_parts_verify_clean(good_run, reference_build):
     _, data, junit = good_run
     assert data["passed"] and not data["failed"]
     names = [c["name"] for c in data["checks"]]
@@ -98,7 +93,7 @@ def test_the_reference_parts_verify_clean(good_run, good):
     assert 0.01 < figure[f"circular_spline.step: {CS_FLANK}"]["value"] < 0.2
     # The sweep on the files' sections (40 distinct of 720 angles) finds what the build's
     # check found on the design's sections over all 720.
-    report = json.loads((good / "report.json").read_text())
+    report = json.loads((reference_build[0] / "report.json").read_text())
     build_clearance = min(report["interference"]["min_clearance_um"])
     sweep = data["figures"]["interference"]
     assert (sweep["angles"], sweep["distinct_angles"]) == (720, 40)
@@ -108,8 +103,8 @@ def test_the_reference_parts_verify_clean(good_run, good):
     assert junit.failures == [] and junit.passes == names
 
 
-def test_verify_exits_3_on_a_cs_5um_too_thick(tmp_path, good, thick_cs_file):
-    folder = parts_folder(good, tmp_path / "parts", circular_spline_step=thick_cs_file)
+def test_verify_exits_3_on_a_cs_5um_too_thick(tmp_path, reference_build, thick_cs_file):
+    folder = parts_folder(reference_build[0], tmp_path / "parts", circular_spline_step=thick_cs_file)
     junit = tmp_path / "verify.xml"
     done = run_cli("verify", "--parts", folder, "--junit", junit)
     assert done.returncode == 3, done.stderr[-2000:]
