@@ -30,8 +30,8 @@ from .progress import Progress
 from .report import Check
 
 __all__ = ["PART_NAMES", "REQUIRED_FILES", "ASSEMBLY_FILE", "ASSEMBLY_PRODUCTS",
-           "VerifyResult", "PartFiles", "open_part_files", "verify_parts", "result_to_dict",
-           "check_lines"]
+           "VerifyResult", "PartFiles", "open_part_files", "assembly_checks", "verify_parts",
+           "result_to_dict", "check_lines"]
 
 #: The two parts, as their files are named.
 PART_NAMES = ("flexspline", "circular_spline")
@@ -106,7 +106,7 @@ def _interference_check(design, cuts: dict, progress: Progress,
         "tolerance_um": settings.tolerance / UM}
 
 
-def _assembly_checks(assembly, cs_step, checks: list[Check], figures: dict[str, Any]) -> None:
+def assembly_checks(assembly, cs_step, checks: list[Check], figures: dict[str, Any]) -> None:
     """assembly.step: it holds the named products, and its circular spline is the solid of
     circular_spline.step (same volume). The deformed FS in it is a picture for a visual check
     (each tooth moved rigidly), not a part: it is not measured here."""
@@ -194,7 +194,7 @@ def verify_parts(design, expected, files: PartFiles, progress: Progress) -> Veri
     _interference_check(design, cuts, progress, checks, figures)
     if files.assembly is not None:
         with progress.stage(f"reading {ASSEMBLY_FILE}"):
-            _assembly_checks(files.assembly, steps["circular_spline"], checks, figures)
+            assembly_checks(files.assembly, steps["circular_spline"], checks, figures)
     return VerifyResult(design=design.name, folder=files.folder, checks=checks,
                         figures=figures, tolerances=design.verify)
 

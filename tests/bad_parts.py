@@ -14,7 +14,7 @@ from strainwave.cad.layout import drive_layout
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.export.design import load_design
 from strainwave.export.file_checks import design_figures, step_checks
-from strainwave.export.verify import REQUIRED_FILES
+from strainwave.export.verify import ASSEMBLY_FILE, REQUIRED_FILES
 from strainwave.profiles import REFERENCE_GEAR
 
 GEAR = REFERENCE_GEAR
@@ -156,10 +156,11 @@ def write_truncated(good: Path, path: Path) -> Path:
     return path
 
 
-def parts_folder(good: Path, folder: Path, **replaced: Path) -> Path:
-    """A parts folder: links to the good files, ``replaced`` ones (name -> file) swapped."""
+def parts_folder(good: Path, folder: Path, assembly: bool = False, **replaced: Path) -> Path:
+    """A parts folder: links to the good files, ``replaced`` ones (name -> file) swapped;
+    ``assembly``: the good assembly.step too."""
     folder.mkdir()
-    for name in REQUIRED_FILES:
+    for name in REQUIRED_FILES + ((ASSEMBLY_FILE,) if assembly else ()):
         source = replaced.get(name.replace(".", "_"), good / name)
         os.symlink(source.absolute(), folder / name)
     return folder

@@ -5,7 +5,8 @@ of a second are caught with a message that names the file, the tooth and the fig
 Only the flexspline STEP file of the session's reference build (tests/conftest.py) is read
 here, once (a few seconds: OCCT's reader, BRepCheck and one section). The controls, at the
 level of :mod:`strainwave.export.file_checks`: a solid that crosses itself, a box in inches,
-the FS STL scaled by 1.001; the 2D sweep on the file's FS tooth against the design's CS, and
+the FS STL scaled by 1.001, with a facet removed and inside out, an assembly.step without its
+products; the 2D sweep on the file's FS tooth against the design's CS, and
 on that tooth 5 um higher; the command refuses a truncated STEP and bad options (exit 2, one
 line). tests/test_verify_slow.py runs the whole command once on the good folder and once on
 a folder with a CS 5 um too thick (exit 3, JUnit), and checks the files that take seconds to
@@ -20,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from bad_parts import (checks_of, failed, parts_folder, reference_figures,
-                       self_intersecting_solid, write_scaled_stl, write_truncated)
+from bad_parts import (checks_of, failed, in_memory_part, parts_folder, reference_figures,
+                       self_intersecting_solid, stray_cube, write_scaled_stl, write_truncated)
 from cli_runner import run_cli
 from junit_schema import validate_junit
 
@@ -30,6 +31,7 @@ from strainwave.cad.file_geometry import UM, fs_tooth_from_loop
 from strainwave.cad.params import CheckParams, ExportParams
 from strainwave.cad.sections import cs_local_geometry, fs_tooth_outline
 from strainwave.export.file_checks import stl_checks
+from strainwave.export.verify import assembly_checks
 from strainwave.profiles import REFERENCE_GEAR
 
 GEAR = REFERENCE_GEAR
@@ -184,6 +186,41 @@ def test_an_stl_scaled_by_1001(tmp_path, good, good_fs, reference):
     # 1.001^3 - 1 = +3.0e-03, on top of the good STL's +1.3e-04
     assert not volume.passed and "(+3.13e-03)" in volume.detail
     assert checks["watertight, consistently wound, facing outwards"].passed
+
+
+@pytest.mark.parametrize("damage", ["a-facet-removed", "inside-out"])
+def test_an_stl_with_a_hole_or_inside_out_is_not_a_closed_mesh(good, good_fs, reference,
+                                                               damage):
+    from strainwave.cad.part_files import read_stl
+
+    mesh = read_stl(good / "flexspline.stl")
+    if damage == "a-facet-removed":
+        keep = np.ones(len(mesh.faces), dtype=bool)
+        keep[0] = False
+        mesh.update_faces(keep)
+    else:
+        mesh.invert()
+    checks = fs_stl_checks(mesh, good_fs, reference[2])
+    closed = checks["watertight, consistently wound, facing outwards"]
+    assert not closed.passed
+    assert ("watertight False" in closed.detail) == (damage == "a-facet-removed")
+    assert ("volume -" in closed.detail) == (damage == "inside-out")
+
+
+def test_an_assembly_without_its_products(tmp_path):
+    """A STEP file of one cube named "cube" as assembly.step: the products check fails and
+    names the missing ones (the volume check needs the circular_spline product: not run)."""
+    from strainwave.cad.part_files import StepFile
+    from strainwave.export.cad_files import write_step
+
+    path = write_step(stray_cube(), tmp_path / "assembly.step", "cube")
+    found: list = []
+    figures: dict = {}
+    assembly_checks(StepFile(path), in_memory_part(path, stray_cube()), found, figures)
+    assert [c.passed for c in found] == [False]
+    assert "products ['cube']; missing ['circular_spline', 'flexspline_deformed']" \
+        in found[0].detail
+    assert figures["assembly.step"]["products"] == ["cube"]
 
 
 # -- the command: bad input ------------------------------------------------------------------

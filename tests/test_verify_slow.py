@@ -4,10 +4,11 @@ to make, at the level of their checks. tests/test_verify.py has the cheap contro
 
 The command runs twice: on the reference build's folder (every check passes, --json,
 --junit; shared by the tests of the good files) and on that folder with a CS built 5 um too
-thick (exit 3; the printed summary and the JUnit file name the failing checks, the tooth and
-the figure). Every other bad file is checked with the checks of its own file, which is all
-the command runs on it: the CS 5 um too thick (flank, tip, and the files' own interference),
-an FS with 159 teeth, a STEP file with two solids, an FS of another design (module 0.32).
+thick and the good assembly.step (exit 3; the printed summary and the JUnit file name the
+failing checks, the tooth and the figure: flank, tip, the files' own interference, the STL
+and the assembly's CS against that STEP). Every other bad file is checked with the checks of
+its own file: the CS 5 um too thick, an FS with 159 teeth, a STEP file with two solids, an
+FS of another design (module 0.32).
 `strainwave build` of a design that fails a check writes every file and exits 3, or 0 with
 --no-fail-on-check.
 """
@@ -104,7 +105,8 @@ def test_the_reference_parts_verify_clean(good_run, reference_build):
 
 
 def test_verify_exits_3_on_a_cs_5um_too_thick(tmp_path, reference_build, thick_cs_file):
-    folder = parts_folder(reference_build[0], tmp_path / "parts", circular_spline_step=thick_cs_file)
+    folder = parts_folder(reference_build[0], tmp_path / "parts", assembly=True,
+                          circular_spline_step=thick_cs_file)
     junit = tmp_path / "verify.xml"
     done = run_cli("verify", "--parts", folder, "--junit", junit)
     assert done.returncode == 3, done.stderr[-2000:]
@@ -118,11 +120,14 @@ def test_verify_exits_3_on_a_cs_5um_too_thick(tmp_path, reference_build, thick_c
                   "sections)"]
     assert "FS tooth" in sweep and "against CS tooth" in sweep
     assert "circular_spline.step: tip radius of every tooth" in fails
+    # The good assembly's CS is not this one.
+    assert "volume" in fails["assembly.step: its circular_spline is the solid of "
+                             "circular_spline.step"]
     result = validate_junit(junit)
     assert sorted(result.failures) == sorted(fails)
-    # 23 checks: no assembly.step in this folder; the good STL against the thick STEP fails.
-    assert len(result.passes) + len(fails) == 23
-    assert f"verify: {len(result.passes)} of 23 checks pass" in done.stdout
+    # The good STL against the thick STEP fails too.
+    assert len(result.passes) + len(fails) == 25
+    assert f"verify: {len(result.passes)} of 25 checks pass" in done.stdout
 
 
 # -- bad files that take seconds to make, at the level of their checks ----------------------
