@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from cli_runner import run_cli
 
 from strainwave.cad.clearance import check_angle, sweep_2d
 from strainwave.cad.flank import circular_spline_flank
@@ -16,7 +17,6 @@ from strainwave.cad.sections import (cs_local_geometry, cs_ring_section, deforme
                                      fs_tooth_outline)
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR
-from strainwave.profiles.analysis import analyze
 
 TOLERANCE = 5e-4            # the default interference tolerance, 0.5 um
 GEAR = REFERENCE_GEAR
@@ -24,8 +24,8 @@ ANGLES = np.radians(np.arange(0.0, 360.0, 4.0))      # 90 of the 720 default ang
 
 
 @pytest.fixture(scope="module")
-def setup():
-    analysis = analyze(GEAR)
+def setup(reference_analysis):
+    analysis = reference_analysis
     fs_dims = FlexsplineParams().resolve(GEAR)
     cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
     fs = fs_tooth_outline(GEAR)
@@ -280,11 +280,8 @@ def test_fs_band_mesh_keeps_its_volume_when_deformed(parts, setup):
 
 
 def _check_cli(*args: str, cwd=None):
-    import subprocess
-    import sys
-
-    return subprocess.run([sys.executable, "-m", "strainwave.export.cli", "check", *args],
-                          capture_output=True, text=True, timeout=600, cwd=cwd)
+    """``strainwave check ARGS`` in-process (tests/cli_runner.py)."""
+    return run_cli("check", *args, cwd=cwd)
 
 
 def test_check_cli_json_contract_and_out_files(tmp_path):
