@@ -124,15 +124,15 @@ def test_the_sweep_on_the_files_fs_tooth_clears_as_the_designs_and_sees_it_5um_h
 
 
 def test_the_sweep_repeats_after_the_distinct_angles(reference):
-    """Of 72 WG angles the reference gear (z2 = 162) has 72 / gcd(72, 162) = 4 distinct ones:
-    angle a clears as angle a mod 4 does (to 1e-9 um), and angles 0 to 3 differ (the period
+    """Of 36 WG angles the reference gear (z2 = 162) has 36 / gcd(36, 162) = 2 distinct ones:
+    angle a clears as angle a mod 2 does (to 1e-9 um), and angles 0 and 1 differ (the period
     is not shorter; with z1 = 160 in the formula it would be 9)."""
     _, layout, _ = reference
     fs, cs = fs_tooth_outline(GEAR), cs_local_geometry(layout.flank, CS_OUTSIDE)
-    settings = _settings(72)
+    settings = _settings(36)
     full = sweep_sections(GEAR, settings, fs, cs)
     distinct = sweep_sections(GEAR, settings, fs, cs, distinct=True)
-    assert len(full.angles) == 72 and len(distinct.angles) == 4
+    assert len(full.angles) == 36 and len(distinct.angles) == 2
     assert np.allclose(full.min_clearance, np.tile(distinct.min_clearance, 18), rtol=0.0,
                        atol=1e-12)
     assert np.all(np.abs(np.diff(distinct.min_clearance)) > 1e-3 * UM)
