@@ -29,8 +29,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from .progress import Progress
 from .report import Check
 from .staging import interrupts_held
@@ -165,7 +163,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
 
     from . import build_jobs
     from .design import design_to_mapping, design_units
-    from .interference_files import check_to_dict
+    from .interference_files import check_to_dict, interference_verdict
     from .workers import worker_pool
 
     folder = Path(folder)
@@ -263,12 +261,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
                             abs(mesh["volume_mm3"] / volume - 1.0), 1e-3, "ratio",
                             detail="facets inside the arcs by at most the chordal tolerance"))
     checks += topology
-    depth_um = max(0.0, -float(np.min(check.sweep.min_clearance)) * 1e3)
-    checks.append(Check(f"interference: deepest FS/CS overlap over one WG turn "
-                        f"({check.principle} deformation, {len(check.sweep.angles)} angles)",
-                        depth_um, check.tolerance * 1e3, "um",
-                        detail="smallest signed clearance of all tooth pairs; deeper than "
-                               "the tolerance is interference"))
+    checks.append(interference_verdict(check))
     checks = analysis.analysis_checks + checks
     files = sorted(p.name for p in folder.iterdir()) + ["report.json", "report.html",
                                                          "build.log"]

@@ -291,9 +291,15 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
     import json
     import re
 
+    from junit_schema import validate_junit
+
     out = tmp_path / "deep" / "check"
-    done = _check_cli("--json", "--out", str(out), cwd=tmp_path)
+    done = _check_cli("--json", "--out", str(out), "--junit", str(out / "check.xml"),
+                      cwd=tmp_path)
     assert done.returncode == 0, done.stderr
+    junit = validate_junit(out / "check.xml")
+    assert junit.failures == [] and len(junit.passes) == 1
+    (out / "check.xml").unlink()
     d = json.loads(done.stdout)
     assert d["tolerance_um"] == 0.5 and d["interference"] is False
     assert len(d["angles_deg"]) == len(d["overlap_area_mm2"]) == len(d["min_clearance_um"]) == 720
@@ -332,13 +338,20 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
                                                                "flexspline_deformed"]
 
 
-def test_check_cli_thicker_cs_interferes():
+def test_check_cli_thicker_cs_interferes(tmp_path):
     import json
 
-    done = _check_cli("--json", "--angles", "12", "--set", "circular_spline.flank_offset=-0.005")
-    assert done.returncode == 0, done.stderr
+    from junit_schema import validate_junit
+
+    junit = tmp_path / "check.xml"
+    done = _check_cli("--json", "--angles", "12", "--set", "circular_spline.flank_offset=-0.005",
+                      "--junit", str(junit))
+    assert done.returncode == 3, done.stderr            # completed, a check failed
     d = json.loads(done.stdout)
     assert d["interference"] is True
+    result = validate_junit(junit)
+    assert result.passes == [] and len(result.failures) == 1
+    assert "FS tooth" in junit.read_text() and "CS tooth" in junit.read_text()
     assert all(c < -4.0 for c in d["min_clearance_um"])
     assert d["worst"]["overlap_volume_mm3"] == pytest.approx(d["worst"]["overlap_area_mm2"]
                                                              * d["face_width_mm"], rel=0.02)
