@@ -15,6 +15,7 @@ part STEP files (the volumes of its BREP files).
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -120,7 +121,13 @@ def test_interfering_build_in_freecad(tmp_path):
     done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--set",
                            "circular_spline.flank_offset=-0.005", "--out", str(out)],
                           capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, done.stderr[-2000:]
+    # Exit 3: completed, every file written, and the interference check failed, as it must;
+    # every other check (the topology of the 96 overlap solids among them) passed.
+    assert done.returncode == 3, done.stderr[-2000:]
+    checks = json.loads((out / "report.json").read_text(encoding="utf-8"))["checks"]
+    assert [c["name"].split(":")[0] for c in checks if not c["passed"]] == ["interference"]
+    assert any(c["name"].startswith("assembly: overlap solids: topology") and c["passed"]
+               for c in checks)
     shot = {"width": 900, "height": 900, "view": "top", "focus": "overlap_1", "span_mm": 3.0}
     # FreeCAD's STEP import takes the faces' colours, not the edges': the red faces lie on
     # the faces of both parts and lose to them, so the second STEP shot hides the parts and
