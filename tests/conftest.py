@@ -2,17 +2,45 @@
 
 The conjugate solutions of the reference gear (four (principle, method) combinations, each
 well under a second), its meshing analysis, and one `strainwave build` of it.
+
+The two solid builders of strainwave.cad.solids are memoised for the session (before any test
+module imports them): they are pure (frozen parameters and a layout in, a new solid out), and
+a dozen in-process tests (the check command, the interference and assembly fixtures) build the
+same reference parts, 2-4 s each time. The first call for each input is the real build; a
+build in a subprocess (the session's `strainwave build`, the interrupted builds) is never
+memoised.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
+import pickle
 
 import pytest
+import strainwave.cad.solids as _solids
 
 from strainwave.profiles import (REFERENCE_GEAR, DCAProfile, WaveGeneratorParams,
                                  deformation_model, solve)
 from strainwave.profiles.analysis import analyze
+
+
+
+def _memoised(builder):
+    built = {}
+
+    @functools.wraps(builder)
+    def build(*args, **kwargs):
+        key = pickle.dumps((args, sorted(kwargs.items())))
+        if key not in built:
+            built[key] = builder(*args, **kwargs)
+        return built[key]
+
+    return build
+
+
+_solids.build_flexspline = _memoised(_solids.build_flexspline)
+_solids.build_circular_spline = _memoised(_solids.build_circular_spline)
 
 _PRINCIPLES = ("exact", "approximate")
 _METHODS = ("kinematic", "envelope")

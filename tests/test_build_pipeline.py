@@ -128,15 +128,6 @@ def test_interrupted_and_killed_builds_leave_the_previous_output(built, tmp_path
     shutil.copytree(built[1], tmp_path / "out" / "reference")
     root, out = tmp_path, tmp_path / "out" / "reference"
     before = _snapshot(out)
-    # SIGINT while the solids are written: exit 130, staging removed by the run itself.
-    process = _start(root)
-    _wait_for(process, "writing flexspline.step")
-    process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=120)
-    assert process.returncode == 130, err[-2000:]
-    assert "interrupted" in err and "Traceback" not in err
-    assert _snapshot(out) == before
-    assert _leftovers(out.parent) == []
     # SIGKILL while the worker process sweeps: nothing can clean up, the staging folder
     # stays for now...
     process = _start(root)
@@ -146,16 +137,17 @@ def test_interrupted_and_killed_builds_leave_the_previous_output(built, tmp_path
     assert _snapshot(out) == before
     stale = _leftovers(out.parent)
     assert len(stale) == 1 and stale[0].startswith(f".reference.partial-{process.pid}-")
-    # ...and the next run removes it before it starts work (interrupted here too, as soon as
-    # it loads the CAD kernel: the full second build's figures are compared in the slow test
-    # below).
+    # ...the next run removes it before it starts work, and SIGINT while it writes the solids
+    # ends it with exit 130, its own staging folder removed by the run itself (the full second
+    # build's figures are compared in the slow test below).
     process = _start(root)
-    _wait_for(process, "loading the CAD kernel")
+    _wait_for(process, "writing flexspline.step")
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130, err[-2000:]
-    assert _leftovers(out.parent) == []
+    assert "interrupted" in err and "Traceback" not in err
     assert _snapshot(out) == before
+    assert _leftovers(out.parent) == []
 
 
 @pytest.mark.slow

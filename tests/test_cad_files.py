@@ -241,6 +241,7 @@ def test_flexspline_volume_is_section_area_times_width_plus_cup(steps, dims):
     assert step_volume(steps["flexspline"]) == pytest.approx(expected, rel=1e-6)
 
 
+@pytest.mark.slow            # one more full solid and its STEP round trip: 6-10 s
 def test_flexspline_toothed_ring_alone_matches_its_section(tmp_path):
     """The ring shape is the bare toothed section extruded: its volume is area x width."""
     from strainwave.cad.solids import build_flexspline

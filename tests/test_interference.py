@@ -285,8 +285,9 @@ def _check_cli(*args: str, cwd=None):
 
 
 def test_check_cli_json_contract_and_out_files(tmp_path):
-    """``strainwave check --json --out DIR`` with the default 720 angles: the issue's JSON
-    keys, interference.csv (header, 720 rows) and assembly.step without overlap solids."""
+    """``strainwave check --json --out DIR`` on 90 WG angles (the default 720 are the session
+    build's, tests/test_build_pipeline.py): the issue's JSON keys, interference.csv (header,
+    one row per angle) and assembly.step without overlap solids."""
     import csv
     import json
     import re
@@ -294,15 +295,15 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
     from junit_schema import validate_junit
 
     out = tmp_path / "deep" / "check"
-    done = _check_cli("--json", "--out", str(out), "--junit", str(out / "check.xml"),
-                      cwd=tmp_path)
+    done = _check_cli("--json", "--angles", "90", "--out", str(out), "--junit",
+                      str(out / "check.xml"), cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     junit = validate_junit(out / "check.xml")
     assert junit.failures == [] and len(junit.passes) == 1
     (out / "check.xml").unlink()
     d = json.loads(done.stdout)
     assert d["tolerance_um"] == 0.5 and d["interference"] is False
-    assert len(d["angles_deg"]) == len(d["overlap_area_mm2"]) == len(d["min_clearance_um"]) == 720
+    assert len(d["angles_deg"]) == len(d["overlap_area_mm2"]) == len(d["min_clearance_um"]) == 90
     assert {"angle_deg", "fs_tooth", "cs_tooth", "overlap_area_mm2",
             "overlap_volume_mm3"} <= set(d["worst"])
     assert d["worst"]["overlap_volume_mm3"] is not None        # the worst angle is in 3D
@@ -323,8 +324,8 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
     assert rows[0] == ["wg_angle_deg", "overlap_area_mm2", "overlap_volume_mm3",
                        "min_clearance_um", "fs_tooth", "cs_tooth"]
     body = rows[1:]
-    assert len(body) == 720
-    np.testing.assert_allclose([float(r[0]) for r in body], np.arange(720) * 0.5, atol=1e-9)
+    assert len(body) == 90
+    np.testing.assert_allclose([float(r[0]) for r in body], np.arange(90) * 4.0, atol=1e-9)
     assert [float(r[3]) for r in body] == d["min_clearance_um"]            # bit for bit
     assert [list(map(int, r[4:])) for r in body] == d["worst_pair"]
     with_volume = [i for i, r in enumerate(body) if r[2] != ""]
