@@ -69,15 +69,18 @@ def _literal(value: Any, exact: bool) -> str:
     return text if any(c in text for c in ".e") else text + ".0"
 
 
-def render_template(design: Design, preset: str, defaults: dict[str, float]) -> str:
+def render_template(design: Design, preset: str, defaults: dict[str, float],
+                    header: str | None = None) -> str:
     """The commented TOML text of ``design``.
 
     ``defaults`` gives the values of the keys that ``design`` leaves open (see
     :func:`resolved_defaults`); a key that is neither set nor in ``defaults`` is a
-    KeyError, so a new key cannot be left out of the template silently.
+    KeyError, so a new key cannot be left out of the template silently. ``header``: comment
+    lines that replace the ``strainwave init`` header (``strainwave design`` says there what
+    it optimised).
     """
     given = design_to_mapping(design)
-    lines = [_HEADER.format(preset=preset),
+    lines = [_HEADER.format(preset=preset) if header is None else header,
              "# design name: strainwave build writes into out/<name>/ (a folder name)",
              f"name = {_literal(given['name'], exact=True)}"]
     for section, note in SECTIONS.items():

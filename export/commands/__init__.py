@@ -7,4 +7,5 @@ kernel.
 """
 
 #: Sub-command modules, in the order ``strainwave --help`` lists them.
-COMMAND_MODULES: tuple[str, ...] = ("init", "solve", "analyze", "build", "check", "presets")
+COMMAND_MODULES: tuple[str, ...] = ("init", "solve", "analyze", "build", "check", "design",
+                                     "presets")

@@ -11,8 +11,6 @@ with ``--force``.
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 
 from .common import InputError, design_error
@@ -35,59 +33,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="replace an existing file")
 
 
-def _refusal(path: Path, force: bool) -> str | None:
-    """Why ``path`` must not be written (None when it may)."""
-    shown = repr(str(path))
-    if path.suffix != ".toml":
-        return f"{shown}: a design file name must end in .toml"
-    folder = path.absolute().parent
-    if not folder.exists():
-        return f"{shown}: the folder {str(folder)!r} does not exist"
-    if not folder.is_dir():
-        return f"{shown}: {str(folder)!r} is not a folder"
-    if not os.access(folder, os.W_OK | os.X_OK):
-        return f"{shown}: the folder {str(folder)!r} is not writable"
-    if path.is_dir():
-        return f"{shown}: is a folder"
-    # lexists: a dangling symbolic link is an existing name too.
-    if os.path.lexists(path) and not force:
-        return f"{shown}: exists already; give --force to replace it"
-    return None
-
-
-def _write_atomically(path: Path, text: str, expected) -> None:
-    """Write ``text`` to a temporary file beside ``path``, check that it loads back as
-    ``expected``, then rename it over ``path``."""
-    from ..design import load_design
-
-    handle, name = tempfile.mkstemp(prefix=f".{path.name}.partial-",
-                                    dir=path.absolute().parent)
-    temporary = Path(name)
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        # mkstemp makes the file private to the user; a design file is shared like any other.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
-        if load_design(temporary) != expected:
-            raise RuntimeError(f"the template of {expected.name!r} does not load back as the "
-                               "preset (a bug in strainwave.export.design_template)")
-        os.replace(temporary, path)
-    finally:
-        if temporary.exists():
-            temporary.unlink()
-
-
 def run(args: argparse.Namespace) -> int:
     from strainwave.profiles import DesignError
 
     from ..design import DesignFileError, load_design
+    from ..design_file_output import design_file_problem, write_design_file
     from ..design_template import render_template, resolved_defaults
 
-    problem = _refusal(args.path, args.force)
+    problem = design_file_problem(args.path, args.force)
     if problem:
         raise InputError(problem)
     try:
@@ -102,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         # Only the flank solve (for the commented-out CS tip radius) raises this.
         raise design_error(design, "written", err) from None
     try:
-        _write_atomically(args.path, text, design)
+        write_design_file(args.path, text, design)
     except OSError as err:
         raise InputError(f"cannot write {str(args.path)!r}: {err.strerror or err}") from None
     print(f"wrote {args.path} (preset {args.preset}); edit it, then: strainwave build "
