@@ -25,8 +25,9 @@ __all__ = ["synthesis_options", "designed", "design_file_header", "synthesis_to_
 
 
 def synthesis_options(design: Design, max_evaluations: int) -> SynthesisOptions:
-    """The search for ``design``: its check's tolerance and model, its CS flank offset and
-    its solver sampling (for the verification), at most ``max_evaluations`` teeth."""
+    """The search for ``design``: its check's tolerance and model, its CS flank offset (to
+    which the search may add a backlash allowance) and its solver sampling (for the
+    verification), at most ``max_evaluations`` teeth."""
     return SynthesisOptions(
         max_evaluations=max_evaluations,
         patience=max(20, min(120, max_evaluations // 5)),
@@ -37,8 +38,10 @@ def synthesis_options(design: Design, max_evaluations: int) -> SynthesisOptions:
 
 
 def designed(design: Design, result: SynthesisResult, name: str) -> Design:
-    """``design`` with the searched tooth and coefficient, named ``name``."""
-    return dataclasses.replace(design, name=name, gear=result.gear)
+    """``design`` with the searched tooth and coefficient (and the CS flank offset with the
+    backlash allowance, when the search added one), named ``name``."""
+    flank = dataclasses.replace(design.circular_spline, flank_offset=result.flank_offset)
+    return dataclasses.replace(design, name=name, gear=result.gear, circular_spline=flank)
 
 
 def _limits_text() -> str:
@@ -64,6 +67,9 @@ def design_file_header(result: SynthesisResult, source: str) -> str:
         "# to meet every criterion below and then to make the largest backlash small and the",
         "# teeth in mesh many (Nelder-Mead from the paper's tooth in modules, "
         f"{result.evaluations} teeth judged).",
+        *(["# circular_spline.flank_offset: the design's plus a backlash allowance of "
+           f"{result.allowance * 1e3:.3f} um (thinner", "# CS teeth), the smallest that meets "
+           "the backlash and interference criteria."] if result.allowance else []),
         "# Reached (exact principle, build sampling): dual conjugation of both principles; CS "
         "arcs fitted",
         f"# to {f.concave_points} and {f.convex_points} active CTP points, fit residual "
@@ -94,7 +100,9 @@ def synthesis_to_dict(result: SynthesisResult, design: Design | None,
         "chosen": {"tooth_mm": chosen["tooth"] if chosen else None,
                    "tooth_modules": {k: (math.degrees(v) if k == "pressure_angle" else v)
                                      for k, v in dataclasses.asdict(result.proportions).items()},
-                   "deformation_coefficient": result.gear.wave_generator.deformation_coefficient},
+                   "deformation_coefficient": result.gear.wave_generator.deformation_coefficient,
+                   "flank_offset_mm": result.flank_offset,
+                   "backlash_allowance_mm": result.allowance},
         "objective": result.objective,
         "objective_rule": "largest backlash (um, scaled to m 0.3175) + half the negative "
                           "smallest - 0.05 per tooth in mesh (scaled to z1 160); smaller wins",

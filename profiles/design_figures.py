@@ -67,6 +67,7 @@ VERIFY = Sampling(None, 700, 4000, brute_force=True, flank_spacing=5e-5)
 class DesignFigures:
     """What :func:`measure_design` found (mm inside; the ``*_um`` figures in microns).
 
+    ``two_roots``: per principle, (sampled s with exactly two conjugate angles, samples).
     ``stage`` says how far the measurement got: ``"complete"``, or the first thing that
     failed (``"not dual conjugate"``, ``"convex arc undercut"``, ``"no common tangent"``,
     ``"flank not monotone"``); figures after that stage are NaN (counts -1).
@@ -78,7 +79,7 @@ class DesignFigures:
     deformation_coefficient: float
     stage: str
     message: str
-    two_root_share: dict[str, float]
+    two_roots: dict[str, tuple[int, int]]
     concave_points: int = -1
     convex_points: int = -1
     convex_piece_points: int = -1
@@ -165,8 +166,8 @@ def measure_design(gear: GearParams, sampling: Sampling = SEARCH, flank_offset: 
     results = {p: solve(gear, p, "kinematic", solver) for p in ("exact", "approximate")}
     base = dict(deformation_coefficient=gear.wave_generator.deformation_coefficient,
                 tooth=tooth_figures(gear.tooth),
-                two_root_share={p: r.root_count_histogram.get(2, 0) / r.s.size
-                                for p, r in results.items()})
+                two_roots={p: (r.root_count_histogram.get(2, 0), int(r.s.size))
+                           for p, r in results.items()})
     failed = [p for p, r in results.items() if not r.success]
     if failed:
         return DesignFigures(stage="not dual conjugate", message="; ".join(
@@ -258,10 +259,8 @@ def assess(figures: DesignFigures, criteria: DesignCriteria = DesignCriteria()) 
     tooth = f.tooth
     broken = proportion_violations(tooth, criteria.proportions) if tooth else [("tooth", 0, "")]
     return [
-        Criterion("exact: share of sampled s with exactly two conjugate angles",
-                  f.two_root_share.get("exact", 0.0), 1.0, "", at_least=True),
-        Criterion("approximate: share of sampled s with exactly two conjugate angles",
-                  f.two_root_share.get("approximate", 0.0), 1.0, "", at_least=True),
+        *(Criterion(f"{p}: sampled s with exactly two conjugate angles", *f.two_roots[p],
+                    "samples", at_least=True) for p in ("exact", "approximate")),
         Criterion("CED-1 convex CTP points on the swept boundary (CS concave arc)",
                   f.concave_points, 8, "points", at_least=True),
         Criterion("CED-2 convex CTP points on the swept boundary (CS convex arc)",

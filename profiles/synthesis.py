@@ -30,6 +30,12 @@ whole depth         h / m                                          1.0 to 2.0
 margin              kappa - kappa_0                                0.0005 to 0.03
 ==================  =============================================  ====================
 
+Where the two-arc CS flank leaves the smallest backlash negative (its common tangent cuts
+into the CED-1 envelope by more than the fit residual, which at small modules is a few
+hundredths of a micron), the search thins the CS teeth by the smallest CS flank offset that
+meets the backlash and interference margins (a backlash allowance, at most 0.005 m, added to
+the design's ``circular_spline.flank_offset``); the largest backlash pays for it.
+
 The objective is the largest normal backlash (um, scaled to the module 0.3175 mm) minus
 0.05 um per tooth in mesh (scaled to z1 = 160), plus penalties that grow continuously with
 each criterion's shortfall, tighter than the verdict's limits (interference at most 0.6 of the
@@ -94,6 +100,8 @@ class SynthesisOptions:
     flank_offset, check_principle : the design's ``circular_spline.flank_offset`` (mm) and
         ``check.principle``.
     solver : the design's solver sampling (for the verification).
+    backlash_allowance : the largest CS flank offset (modules) the search may add to
+        ``flank_offset`` as a backlash allowance; 0 keeps the design's offset as it is.
     """
 
     max_evaluations: int = 600
@@ -104,17 +112,22 @@ class SynthesisOptions:
     flank_offset: float = 0.0
     check_principle: str = "exact"
     solver: SolverParams = SolverParams()
+    backlash_allowance: float = 0.005
 
 
 @dataclass(frozen=True)
 class SynthesisResult:
     """What the search found. ``success``: ``gear`` meets every criterion (``criteria``, from
     the verification); otherwise ``gear`` and ``figures`` are the best reached and
-    ``message`` names the criterion that failed. ``objective`` in um."""
+    ``message`` names the criterion that failed. ``objective`` in um. ``flank_offset``: the
+    CS flank offset (mm) the figures were measured with, the design's plus the backlash
+    allowance the search added (``allowance``, mm)."""
 
     success: bool
     message: str
     gear: GearParams
+    flank_offset: float
+    allowance: float
     proportions: ToothProportions
     figures: DesignFigures
     criteria: list[Criterion]
@@ -128,7 +141,7 @@ class SynthesisResult:
 def _proportions(x: np.ndarray, root_distance: float) -> ToothProportions:
     """Tooth in modules from the search variables (the convex offset from the thickness
     ratio: the pitch line crosses the convex arc at half the tooth width)."""
-    pressure, rho_a, x_a, ratio, rho_f, h_l, h_a, h, _ = x
+    pressure, rho_a, x_a, ratio, rho_f, h_l, h_a, h, _ = (float(v) for v in x)
     half_width = math.pi / (2 * (1 + ratio))
     l_a = math.sqrt(max(rho_a * rho_a - x_a * x_a, 0.0)) - half_width
     return ToothProportions(addendum=h_a, whole_depth=h, root_distance=root_distance,
@@ -142,6 +155,15 @@ def _variables(p: ToothProportions, margin: float) -> np.ndarray:
     return np.array([math.degrees(p.pressure_angle), p.convex_radius, p.convex_shift,
                      math.pi / (2 * half_width) - 1, p.concave_radius, p.tangent_length,
                      p.addendum, p.whole_depth, margin])
+
+
+def _rounded(p: ToothProportions) -> ToothProportions:
+    """The tooth as a design file holds it: the searched lengths to 1e-6 modules, the
+    pressure angle to 1e-4 deg (the verdict is of the rounded tooth); d_s as it was."""
+    fields = {name: float(value) if name == "root_distance" else round(float(value), 6)
+              for name, value in dataclasses.asdict(p).items()}
+    fields["pressure_angle"] = math.radians(round(math.degrees(float(p.pressure_angle)), 4))
+    return ToothProportions(**fields)
 
 
 class _StopSearch(Exception):
@@ -160,8 +182,10 @@ class _Problem:
         self.best: tuple[float, np.ndarray, DesignFigures | None] = (math.inf, np.zeros(9), None)
         self.best_feasible = math.inf
         self.best_feasible_at = -1
-        #: (objective, variables, coefficient) of every tooth that met the search's criteria.
-        self.feasible: list[tuple[float, np.ndarray, float]] = []
+        #: (objective, variables, coefficient, allowance) of every tooth that met the search's
+        #: criteria.
+        self.feasible: list[tuple[float, np.ndarray, float, float]] = []
+        self.best_allowance = 0.0
         self.history: list[tuple[int, float]] = []
 
     # -- the gear of a point ------------------------------------------------------------
@@ -198,53 +222,75 @@ class _Problem:
             terms.append(1.0 + abs(value) * 0.1)
         return float(sum(terms))
 
+    def allowance(self, figures: DesignFigures) -> float:
+        """The CS flank offset (mm, >= 0, at most the options' allowance) that brings the
+        smallest backlash to 0.7 x the fit residual below zero and the interference to 0.6
+        of the tolerance (the search's margins); an offset moves every backlash up and the
+        interference depth down by itself."""
+        c = self.options.criteria
+        need_um = max(0.0, -figures.backlash_min_um - 0.7 * figures.fit_residual_um,
+                      figures.interference_um - 0.6 * c.interference_tolerance * 1e3)
+        return min(need_um * 1e-3, self.options.backlash_allowance * self.gear.module)
+
     def objective(self, figures: DesignFigures) -> float:
         scale = 0.3175 / self.gear.module
         f = figures
         return (f.backlash_max_um * scale + 0.5 * max(0.0, -f.backlash_min_um) * scale
                 - 0.05 * f.teeth_in_mesh * 160 / self.gear.flexspline_teeth)
 
-    def score(self, x: np.ndarray) -> tuple[float, DesignFigures | None, bool]:
-        """(value, figures, feasible): the objective plus the penalties, graded by how far
-        the tooth got (no valid tooth, no threshold, coefficient out of range, no flank)."""
+    def score(self, x: np.ndarray) -> tuple[float, DesignFigures | None, bool, float]:
+        """(value, figures, feasible, allowance): the objective plus the penalties, graded
+        by how far the tooth got (no valid tooth, no threshold, coefficient out of range, no
+        flank), and the backlash allowance (mm) the figures include."""
         try:
             gear = self.gear_at(x, 1.0)
         except DesignError:
-            return 1e4, None, False
+            return 1e4, None, False, 0.0
         kappa0 = self.threshold(x)
         if kappa0 is None:
-            return 5e3, None, False
+            return 5e3, None, False, 0.0
         kappa = kappa0 + x[8]
         low, high = COEFFICIENT_RANGE
         outside = max(0.0, low - kappa, kappa - high)
         if outside:
-            return 1e3 + 1e4 * outside, None, False
+            return 1e3 + 1e4 * outside, None, False, 0.0
         try:
             figures = measure_design(with_coefficient(gear, kappa), SEARCH,
                                      self.options.flank_offset, self.options.check_principle)
         except DesignError:
-            return 2e3, None, False
+            return 2e3, None, False, 0.0
         if figures.stage == "not dual conjugate":
-            return 500.0, figures, False
+            return 500.0, figures, False, 0.0
         if figures.stage == "convex arc undercut":
-            return 100.0 + figures.convex_shortfall_um, figures, False
+            return 100.0 + _bounded(figures.convex_shortfall_um, 300.0), figures, False, 0.0
         if not figures.complete:
-            return 50.0 + max(0.0, -figures.arc_gap * 1e4), figures, False
+            return 50.0 + _bounded(max(0.0, -figures.arc_gap) * 1e4, 40.0), figures, False, 0.0
+        allowance = self.allowance(figures)
+        if allowance:
+            # An offset flank: every normal distance to it changes by the offset.
+            um = allowance * 1e3
+            figures = dataclasses.replace(
+                figures, backlash_min_um=figures.backlash_min_um + um,
+                backlash_max_um=figures.backlash_max_um + um,
+                interference_um=figures.interference_um - um)
         penalty = self.penalty(figures)
-        value = self.objective(figures) + 10.0 * penalty + (20.0 if penalty else 0.0)
-        return value, figures, penalty == 0.0
+        if not penalty:
+            return self.objective(figures), figures, True, allowance
+        # Bounded, so that a complete tooth always scores below one without a CS flank.
+        return (20.0 + _bounded(self.objective(figures) + 10.0 * penalty, 25.0), figures,
+                False, allowance)
 
     def __call__(self, u: np.ndarray) -> float:
         inside = np.clip(u, 0.0, 1.0)
         x = _LOW + inside * (_HIGH - _LOW)
-        value, figures, feasible = self.score(x)
+        value, figures, feasible, allowance = self.score(x)
         value += 100.0 * float(np.sum(np.abs(u - inside)))
         feasible = feasible and bool(np.all(u == inside))
         self.evaluations += 1
         if value < self.best[0]:
-            self.best = (value, x.copy(), figures)
+            self.best, self.best_allowance = (value, x.copy(), figures), allowance
         if feasible:
-            self.feasible.append((value, x.copy(), figures.deformation_coefficient))
+            self.feasible.append((value, x.copy(), figures.deformation_coefficient, allowance))
             # Patience counts from the last improvement worth having (0.005 um).
             if value < self.best_feasible - 0.005:
                 self.best_feasible_at = self.evaluations
@@ -257,6 +303,12 @@ class _Problem:
         if self.evaluations >= o.max_evaluations or stalled:
             raise _StopSearch
         return value
+
+
+def _bounded(value: float, ceiling: float) -> float:
+    """``value`` (>= 0 grows, < 0 shrinks) squeezed smoothly below ``ceiling``: the stages
+    of the objective must not overlap, and within a stage larger must stay worse."""
+    return ceiling * (1.0 - math.exp(-value / ceiling)) if value > 0 else value
 
 
 def _simplex(u0: np.ndarray, size: float) -> np.ndarray:
@@ -298,45 +350,65 @@ def synthesize(gear: GearParams, options: SynthesisOptions = SynthesisOptions(),
 
 def _verify(problem: _Problem, options: SynthesisOptions, restarts: int,
             started: float) -> SynthesisResult:
-    """Verify the best feasible teeth with the build's sampling; the first that passes wins."""
-    candidates = sorted(problem.feasible, key=lambda item: item[0])
+    """Verify the best feasible teeth with the build's sampling; the first that passes wins.
+    A tooth that fails only on backlash or interference gets one more try with the
+    allowance the verification asks for (within the options' limit)."""
+    def result(gear, proportions, figures, allowance, value) -> SynthesisResult:
+        criteria = assess(figures, options.criteria)
+        failed = [c for c in criteria if not c.passed]
+        return SynthesisResult(
+            success=not failed, message=_failure(failed) if failed else "every criterion met",
+            gear=gear, flank_offset=options.flank_offset + allowance, allowance=allowance,
+            proportions=proportions, figures=figures, criteria=criteria,
+            objective=problem.objective(figures) if figures.complete else value,
+            evaluations=problem.evaluations, restarts=restarts,
+            seconds=time.perf_counter() - started, history=problem.history)
+
+    def measured(gear, allowance):
+        return measure_design(gear, VERIFY, options.flank_offset + allowance,
+                              options.check_principle, options.solver)
+
     tried: list[np.ndarray] = []
-    best_failure = None
-    for value, x, kappa in candidates:
+    first_failure = None
+    for value, x, kappa, allowance in sorted(problem.feasible, key=lambda item: item[0]):
         if any(np.allclose(x, other, rtol=0, atol=1e-9) for other in tried):
             continue
         tried.append(x)
-        gear = problem.gear_at(x, kappa)
-        figures = measure_design(gear, VERIFY, options.flank_offset, options.check_principle,
-                                 options.solver)
-        criteria = assess(figures, options.criteria)
-        failed = [c for c in criteria if not c.passed]
-        result = SynthesisResult(
-            success=not failed, message="every criterion met" if not failed else _failure(failed),
-            gear=gear, proportions=_proportions(x, problem.root_distance), figures=figures,
-            criteria=criteria, objective=problem.objective(figures) if figures.complete else value,
-            evaluations=problem.evaluations, restarts=restarts,
-            seconds=time.perf_counter() - started, history=problem.history)
-        if not failed:
-            return result
-        best_failure = best_failure or result
+        proportions = _rounded(_proportions(x, problem.root_distance))
+        gear = with_coefficient(dataclasses.replace(
+            problem.gear, tooth=proportions.tooth(problem.gear.module)), round(float(kappa), 5))
+        allowance = _nanometres(allowance)
+        verdict = result(gear, proportions, measured(gear, allowance), allowance, value)
+        if not verdict.success and verdict.figures.complete and options.backlash_allowance:
+            more = _nanometres(allowance + problem.allowance(verdict.figures))
+            if more > allowance:
+                verdict = result(gear, proportions, measured(gear, more), more, value)
+        if verdict.success:
+            return verdict
+        first_failure = first_failure or verdict
         if len(tried) >= options.verify:
             break
-    if best_failure is not None:
-        return best_failure
-    _, x, figures = problem.best
-    gear = problem.gear
-    if figures is not None:
-        gear = problem.gear_at(x, figures.deformation_coefficient)
-    else:
+    if first_failure is not None:
+        return first_failure
+    # No tooth met the search's margins: judge the best one reached by the verdict's limits.
+    value, x, figures = problem.best
+    if figures is None:
+        gear = problem.gear
         figures = measure_design(gear, SEARCH, options.flank_offset, options.check_principle)
-    criteria = assess(figures, options.criteria)
-    failed = [c for c in criteria if not c.passed] or criteria[:1]
-    return SynthesisResult(success=False, message=_failure(failed), gear=gear,
-                           proportions=ToothProportions.of_tooth(gear.tooth), figures=figures,
-                           criteria=criteria, objective=problem.best[0],
-                           evaluations=problem.evaluations, restarts=restarts,
-                           seconds=time.perf_counter() - started, history=problem.history)
+        return result(gear, ToothProportions.of_tooth(gear.tooth), figures, 0.0, value)
+    proportions = _rounded(_proportions(x, problem.root_distance))
+    gear = with_coefficient(dataclasses.replace(
+        problem.gear, tooth=proportions.tooth(problem.gear.module)),
+        round(float(figures.deformation_coefficient), 5))
+    if not figures.complete:
+        return result(gear, proportions, figures, 0.0, value)
+    allowance = _nanometres(problem.best_allowance)
+    return result(gear, proportions, measured(gear, allowance), allowance, value)
+
+
+def _nanometres(length: float) -> float:
+    """A length (mm) rounded up to whole nanometres, as a design file holds an offset."""
+    return math.ceil(round(length * 1e6, 6)) / 1e6
 
 
 def _failure(failed: list[Criterion]) -> str:

@@ -76,8 +76,9 @@ def test_search_sampling_is_close_to_verify(verified):
 def test_below_the_band_fails_dual_conjugation():
     figures = measure_design(with_coefficient(REFERENCE_GEAR, 0.98))
     assert figures.stage == "not dual conjugate"
-    assert "exact: share of sampled s with exactly two conjugate angles" in _failed(figures)
-    assert figures.two_root_share["exact"] < 1.0
+    assert "exact: sampled s with exactly two conjugate angles" in _failed(figures)
+    two, samples = figures.two_roots["exact"]
+    assert two < samples == 200
 
 
 def test_above_the_band_the_convex_arc_is_undercut():

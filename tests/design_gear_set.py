@@ -1,0 +1,41 @@
+"""The seeded set of gears that `strainwave design` is accepted on (issue 12).
+
+Module 0.1 to 1.0 mm, z1 60 to 400 (z2 = z1 + 2), both wave-generator laws: the four corners
+of that range and ten gears drawn with a fixed seed (module log-uniform to 0.01 mm, z1 even).
+``DEFAULT_RUN`` names the two that the default test run designs and builds (the cheapest:
+few teeth, a search that meets the criteria early); tests/test_design_gears.py runs the rest
+under ``-m slow`` and tests/benchmarks/design_gear_table.py prints the README's table.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["GEARS", "DEFAULT_RUN", "overrides"]
+
+
+def _drawn(count: int, seed: int = 12) -> list[tuple[float, int, str]]:
+    rng = np.random.default_rng(seed)
+    gears = []
+    for i in range(count):
+        module = float(np.round(10 ** rng.uniform(-1.0, 0.0), 2))
+        teeth = int(rng.integers(30, 201)) * 2
+        gears.append((module, teeth, ("ellipse", "cosine")[i % 2]))
+    return gears
+
+
+#: (module mm, z1, law).
+GEARS: tuple[tuple[float, int, str], ...] = (
+    (0.1, 60, "cosine"), (1.0, 60, "ellipse"), (0.1, 400, "ellipse"), (1.0, 400, "cosine"),
+    *_drawn(10))
+
+#: The two gears of the default run (indices into GEARS).
+DEFAULT_RUN: tuple[int, ...] = ()
+
+
+def overrides(gear: tuple[float, int, str]) -> list[str]:
+    """``--set`` arguments of a gear."""
+    module, teeth, law = gear
+    return ["--set", f"gear.module={module}", "--set", f"gear.flexspline_teeth={teeth}",
+            "--set", f"gear.circular_spline_teeth={teeth + 2}",
+            "--set", f"wave_generator.law={law}"]
