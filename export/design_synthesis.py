@@ -24,12 +24,14 @@ __all__ = ["synthesis_options", "designed", "design_file_header", "synthesis_to_
            "failure_line"]
 
 
-def synthesis_options(design: Design, max_evaluations: int) -> SynthesisOptions:
+def synthesis_options(design: Design, max_evaluations: int,
+                      allowance: bool = True) -> SynthesisOptions:
     """The search for ``design``: its check's tolerance and model, its CS flank offset (to
-    which the search may add a backlash allowance) and its solver sampling (for the
-    verification), at most ``max_evaluations`` teeth."""
+    which the search may add a backlash allowance, unless ``allowance`` is False) and its
+    solver sampling (for the verification), at most ``max_evaluations`` teeth."""
     return SynthesisOptions(
         max_evaluations=max_evaluations,
+        backlash_allowance=SynthesisOptions.backlash_allowance if allowance else 0.0,
         patience=max(20, min(120, max_evaluations // 5)),
         restart_after=max(20, min(150, max_evaluations // 4)),
         criteria=DesignCriteria(interference_tolerance=design.check.tolerance),

@@ -73,7 +73,9 @@ class DesignFigures:
     ``"flank not monotone"``); figures after that stage are NaN (counts -1).
     ``convex_points_needed`` is the active CED-2 convex point count the criteria ask for, and
     ``convex_shortfall_um`` the depth of the deepest of the shallowest that many points
-    beyond the active tolerance (0 when enough are active): a continuous measure for a search.
+    beyond the active tolerance (0 when enough are active): a continuous measure for a search;
+    ``approximate_shortfall_um`` the same for the approximate principle's flank, plus how far
+    its fitted circles overlap (um; 1 um when they cannot be fitted at all).
     """
 
     deformation_coefficient: float
@@ -88,6 +90,7 @@ class DesignFigures:
     arc_gap: float = math.nan
     fit_residual_um: float = math.nan
     approximate_fit_residual_um: float = math.nan
+    approximate_shortfall_um: float = math.nan
     ced1_convex_depth_um: float = math.nan
     interference_um: float = math.nan
     backlash_min_um: float = math.nan
@@ -188,9 +191,12 @@ def measure_design(gear: GearParams, sampling: Sampling = SEARCH, flank_offset: 
         return DesignFigures(stage="flank not monotone", message=str(err), **base)
     base["fit_residual_um"] = max(flank.concave.max_um, flank.convex.max_um)
     approximate = results["approximate"]
+    approximate_boundary = boundary_of(approximate, sampling)
+    graded = _active_fit(approximate, approximate_boundary)
+    base["approximate_shortfall_um"] = graded["convex_shortfall_um"] + max(
+        0.0, -graded.get("arc_gap", -1e-3)) * 1e3
     try:
-        approximate_flank = synthesize_cs_flank(
-            approximate, active_points(boundary_of(approximate, sampling)))
+        approximate_flank = synthesize_cs_flank(approximate, active_points(approximate_boundary))
         base["approximate_fit_residual_um"] = max(approximate_flank.concave.max_um,
                                                   approximate_flank.convex.max_um)
     except DesignError:

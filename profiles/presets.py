@@ -9,6 +9,12 @@ O_f = O_a + (rho_a + rho_f)(cos delta_L, sin delta_L) + h_l (sin delta_L, -cos d
 = (0.820180, 0.820082) mm, i.e. l_f = 0.321451 mm and X_f = 0.110082 mm, where the paper prints
 the rounded l_f = 0.3214 and X_f = 0.1100 (those miss the common tangent by 0.068 um). The
 paper's k = 1.7751 is an output, not an input (errata 3).
+
+``SMALL_REDUCER`` (m = 0.2 mm, z1 = 100) and ``LARGE_REDUCER`` (m = 0.5 mm, z1 = 200) were
+made by ``strainwave design`` (:mod:`strainwave.profiles.synthesis`) from the reference preset
+with the gear keys set and ``--keep-flank-offset`` (a preset has no CS part keys): the
+tooth in modules and the coefficient as the written files hold them. Both meet every
+criterion of the search and build with every check passing (tests/test_presets.py).
 """
 
 from __future__ import annotations
@@ -16,8 +22,9 @@ from __future__ import annotations
 import math
 
 from .params import DCAParams, GearParams, WaveGeneratorParams
+from .tooth_proportions import ToothProportions
 
-__all__ = ["REFERENCE_GEAR", "PRESETS"]
+__all__ = ["REFERENCE_GEAR", "SMALL_REDUCER", "LARGE_REDUCER", "PRESETS"]
 
 REFERENCE_GEAR = GearParams(
     tooth=DCAParams(
@@ -37,5 +44,37 @@ REFERENCE_GEAR = GearParams(
     wave_generator=WaveGeneratorParams(deformation_coefficient=1.0, law="ellipse"),
 )
 
+#: The reference tooth's d_s in modules, kept by the search (the FS rim is not searched).
+_ROOT_DISTANCE = 0.415 / 0.3175
+
+#: `strainwave design --set gear.module=0.2 --set gear.flexspline_teeth=100
+#: --set gear.circular_spline_teeth=102 --keep-flank-offset` (384 teeth judged): normal
+#: backlash -0.073 to +0.080 um over 14 teeth in mesh, interference depth 0.17 um.
+SMALL_REDUCER = GearParams(
+    tooth=ToothProportions(
+        addendum=0.638351, whole_depth=1.505126, root_distance=_ROOT_DISTANCE,
+        convex_radius=1.969038, convex_shift=0.328742, convex_offset=1.386194,
+        concave_radius=2.139731, pressure_angle=math.radians(11.416),
+        tangent_length=0.196102).tooth(0.2),
+    flexspline_teeth=100,
+    circular_spline_teeth=102,
+    wave_generator=WaveGeneratorParams(deformation_coefficient=1.05767, law="ellipse"),
+)
+
+#: `strainwave design --set gear.module=0.5 --set gear.flexspline_teeth=200
+#: --set gear.circular_spline_teeth=202 --keep-flank-offset` (448 teeth judged): normal
+#: backlash -0.122 to +0.681 um over 27 teeth in mesh, interference depth 0.24 um.
+LARGE_REDUCER = GearParams(
+    tooth=ToothProportions(
+        addendum=0.59604, whole_depth=1.540043, root_distance=_ROOT_DISTANCE,
+        convex_radius=1.981621, convex_shift=0.39088, convex_offset=1.403356,
+        concave_radius=2.223645, pressure_angle=math.radians(10.077),
+        tangent_length=0.157714).tooth(0.5),
+    flexspline_teeth=200,
+    circular_spline_teeth=202,
+    wave_generator=WaveGeneratorParams(deformation_coefficient=1.00559, law="ellipse"),
+)
+
 #: Presets by name.
-PRESETS: dict[str, GearParams] = {"reference": REFERENCE_GEAR}
+PRESETS: dict[str, GearParams] = {"reference": REFERENCE_GEAR, "small-reducer": SMALL_REDUCER,
+                                  "large-reducer": LARGE_REDUCER}

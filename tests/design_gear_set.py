@@ -1,7 +1,8 @@
 """The seeded set of gears that `strainwave design` is accepted on (issue 12).
 
 Module 0.1 to 1.0 mm, z1 60 to 400 (z2 = z1 + 2), both wave-generator laws: the four corners
-of that range and ten gears drawn with a fixed seed (module log-uniform to 0.01 mm, z1 even).
+of that range, the gear of the small-reducer preset and ten gears drawn with a fixed seed
+(module log-uniform, to 0.01 mm; z1 even).
 ``DEFAULT_RUN`` names the two that the default test run designs and builds (the cheapest:
 few teeth, a search that meets the criteria early); tests/test_design_gears.py runs the rest
 under ``-m slow`` and tests/benchmarks/design_gear_table.py prints the README's table.
@@ -24,13 +25,14 @@ def _drawn(count: int, seed: int = 12) -> list[tuple[float, int, str]]:
     return gears
 
 
-#: (module mm, z1, law).
+#: (module mm, z1, law): the corners, the small-reducer preset's gear, ten drawn.
 GEARS: tuple[tuple[float, int, str], ...] = (
     (0.1, 60, "cosine"), (1.0, 60, "ellipse"), (0.1, 400, "ellipse"), (1.0, 400, "cosine"),
-    *_drawn(10))
+    (0.2, 100, "ellipse"), *_drawn(10))
 
-#: The two gears of the default run (indices into GEARS).
-DEFAULT_RUN: tuple[int, ...] = ()
+#: The two gears of the default run (indices into GEARS): m 0.2, z1 100, ellipse and
+#: m 0.79, z1 98, cosine (about 100 teeth; the search meets the criteria within 10 teeth).
+DEFAULT_RUN: tuple[int, ...] = (4, 10)
 
 
 def overrides(gear: tuple[float, int, str]) -> list[str]:

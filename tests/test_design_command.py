@@ -1,8 +1,8 @@
 """``strainwave design``: bad input exits 2 before the search, a search without a tooth
-exits 3 and writes nothing, a found tooth is written as a design file that loads back.
+exits 3 and writes nothing, --force replaces a file with the design found.
 
-The runs over the gear range, with ``strainwave build`` of each written file, are in
-tests/test_design_gears.py.
+The runs over the gear range, with ``strainwave build`` of each written file, the JSON and
+the file's header, are in tests/test_design_gears.py.
 """
 
 from __future__ import annotations
@@ -80,56 +80,17 @@ def test_no_tooth_found_exits_3_with_one_line_and_writes_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.fixture(scope="module")
-def designed(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("designed")
-    run = run_cli("design", "--output", "mine.toml", "--json", "--evaluations", "30",
-                  cwd=folder)
-    return folder, run
-
-
-def test_a_found_tooth_is_written_and_loads_back(designed):
-    folder, run = designed
-    assert run.returncode == 0, run.stderr
-    design = load_design(folder / "mine.toml")
-    assert design.name == "mine"
-    gear = design.gear
-    assert (gear.module, gear.flexspline_teeth, gear.circular_spline_teeth,
-            gear.wave_generator.law) == (0.3175, 160, 162, "ellipse")
-    text = (folder / "mine.toml").read_text()
-    assert text.startswith("# strainwave design file, made by `strainwave design`")
-    assert "Optimised: the [tooth] keys" in text and "Accepted proportions:" in text
-    assert sorted(p.name for p in folder.iterdir()) == ["mine.toml"]
-
-
-def test_the_json_has_the_chosen_values_the_objective_and_every_criterion(designed):
-    folder, run = designed
-    report = json.loads(run.stdout)
-    assert report["success"] is True and report["output"] == "mine.toml"
-    design = load_design(folder / "mine.toml")
-    assert report["chosen"]["deformation_coefficient"] == \
-        design.gear.wave_generator.deformation_coefficient
-    assert report["chosen"]["tooth_mm"]["addendum"] == design.gear.tooth.addendum
-    modules = report["chosen"]["tooth_modules"]
-    assert modules["whole_depth"] == pytest.approx(design.gear.tooth.whole_depth / 0.3175)
-    assert isinstance(report["objective"], float)
-    names = [c["name"] for c in report["criteria"]]
-    assert len(names) == len(set(names)) >= 10
-    assert all(c["passed"] for c in report["criteria"])
-    assert {"value", "limit", "unit", "rule"} <= set(report["criteria"][0])
-
-
-def test_progress_goes_to_stderr(designed):
-    _, run = designed
-    assert "strainwave design: searching a tooth for m = 0.3175 mm, z1 = 160" in run.stderr
-    assert "teeth judged" in run.stderr
-
-
-def test_force_replaces_a_design_file(designed, tmp_path):
-    folder, _ = designed
+def test_force_replaces_a_design_file_and_progress_goes_to_stderr(tmp_path):
+    """The paper's tooth at its threshold meets every criterion: one tooth judged."""
     target = tmp_path / "mine.toml"
     target.write_text("# old\n")
-    run = run_cli("design", "--output", str(target), "--force", "--evaluations", "10",
+    run = run_cli("design", "--output", str(target), "--force", "--evaluations", "1",
                   cwd=tmp_path)
     assert run.returncode == 0, run.stderr
-    assert load_design(target).gear.module == 0.3175
+    design = load_design(target)
+    assert design.name == "mine" and design.gear.module == 0.3175
+    assert target.read_text().startswith("# strainwave design file, made by `strainwave design`")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine.toml"]
+    assert "strainwave design: searching a tooth for m = 0.3175 mm, z1 = 160" in run.stderr
+    assert "done: 1 teeth judged" in run.stderr
+    assert run.stdout.startswith("wrote ") and "strainwave build" in run.stdout

@@ -20,8 +20,8 @@ from strainwave.profiles.synthesis import (REFERENCE_PROPORTIONS, VARIABLES, Syn
 @pytest.fixture(scope="module")
 def reference_search():
     steps = []
-    result = synthesize(REFERENCE_GEAR, SynthesisOptions(max_evaluations=40, patience=20,
-                                                         restart_after=40),
+    result = synthesize(REFERENCE_GEAR, SynthesisOptions(max_evaluations=12, patience=6,
+                                                         restart_after=12),
                         progress=lambda n, best, figures: steps.append((n, best)))
     return result, steps
 

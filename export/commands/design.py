@@ -37,6 +37,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="replace an existing NEW.toml")
     parser.add_argument("--evaluations", type=int, default=600, metavar="N",
                         help="teeth the search judges at most (default 600, about 0.1 s each)")
+    parser.add_argument("--keep-flank-offset", action="store_true",
+                        help="keep circular_spline.flank_offset as the design gives it (by "
+                             "default the search may add a backlash allowance of up to "
+                             "0.005 modules where the CS flank leaves negative backlash)")
 
 
 class _SearchProgress:
@@ -122,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     if args.evaluations < 1:
         raise InputError(f"--evaluations {args.evaluations}: must be a whole number >= 1")
     design = _gear_design(args)
-    options = synthesis_options(design, args.evaluations)
+    options = synthesis_options(design, args.evaluations, not args.keep_flank_offset)
     print(f"strainwave design: searching a tooth for m = {design.gear.module:g} mm, z1 = "
           f"{design.gear.flexspline_teeth}, z2 = {design.gear.circular_spline_teeth}, "
           f"{design.gear.wave_generator.law} wave generator (at most {args.evaluations} teeth)",

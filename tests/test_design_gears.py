@@ -1,0 +1,87 @@
+"""Acceptance of `strainwave design` (issue 12): for every gear of the seeded set
+(tests/design_gear_set.py) the command writes a design file whose `strainwave build` exits 0
+with every check of report.json passing.
+
+Two gears run by default, cheaply (a search of at most 60 teeth, a build with 90 WG angles and
+the 3D check at the worst angle only); the others under ``-m slow`` with the commands'
+defaults (.ci/run runs them). Each gear is designed and built once per session (a
+module-scoped fixture), in this process, as `strainwave design` and `strainwave build` run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from strainwave.export.design import load_design
+from strainwave.profiles.tooth_proportions import proportion_violations, tooth_figures
+
+from cli_runner import run_cli
+from design_gear_set import DEFAULT_RUN, GEARS, overrides
+
+
+def _id(gear) -> str:
+    module, teeth, law = gear
+    return f"m{module:g}-z{teeth}-{law}"
+
+
+_PARAMS = [pytest.param(i, id=_id(g), marks=() if i in DEFAULT_RUN else pytest.mark.slow)
+           for i, g in enumerate(GEARS)]
+
+
+@pytest.fixture(scope="module", params=_PARAMS)
+def built(request, tmp_path_factory):
+    index = request.param
+    cheap = index in DEFAULT_RUN
+    folder = tmp_path_factory.mktemp(_id(GEARS[index]))
+    design_file = folder / "designed.toml"
+    design = run_cli("design", *overrides(GEARS[index]), "--json", "--output", design_file,
+                     *(["--evaluations", "60"] if cheap else []))
+    build = None
+    if design.returncode == 0:
+        build = run_cli("build", design_file, "--out", folder / "out",
+                        *(["--set", "check.angles=90", "--set", "check.volume_angles=0"]
+                          if cheap else []))
+    return GEARS[index], folder, design, build
+
+
+def test_design_writes_a_file_that_builds_with_every_check_passing(built):
+    gear, folder, design, build = built
+    assert design.returncode == 0, design.stderr[-2000:]
+    assert build is not None and build.returncode == 0, build.stderr[-2000:]
+    checks = json.loads((folder / "out" / "report.json").read_text())["checks"]
+    failed = [c for c in checks if not c["passed"]]
+    assert len(checks) >= 20 and failed == []
+
+
+def test_the_designed_file_keeps_the_gear_and_its_proportions(built):
+    (module, teeth, law), folder, design, _ = built
+    assert design.returncode == 0, design.stderr[-2000:]
+    designed = load_design(folder / "designed.toml")
+    gear = designed.gear
+    assert (gear.module, gear.flexspline_teeth, gear.circular_spline_teeth,
+            gear.wave_generator.law) == (module, teeth, teeth + 2, law)
+    assert 0.8 <= gear.wave_generator.deformation_coefficient <= 1.2
+    assert proportion_violations(tooth_figures(gear.tooth)) == []
+    assert 0.0 <= designed.circular_spline.flank_offset <= 0.005 * module
+
+
+def test_the_json_says_what_was_chosen_and_every_criterion(built):
+    (module, _, _), folder, design, _ = built
+    report = json.loads(design.stdout)
+    designed = load_design(folder / "designed.toml")
+    chosen = report["chosen"]
+    assert chosen["deformation_coefficient"] == designed.gear.wave_generator.deformation_coefficient
+    assert chosen["tooth_mm"]["convex_radius"] == designed.gear.tooth.convex_radius
+    assert chosen["tooth_modules"]["convex_radius"] * module == pytest.approx(
+        designed.gear.tooth.convex_radius, rel=1e-12)
+    assert chosen["flank_offset_mm"] == designed.circular_spline.flank_offset
+    assert math.isfinite(report["objective"])
+    assert report["criteria"] and all(c["passed"] for c in report["criteria"])
+    # The header of the file says what was optimised and the figures reached.
+    text = (folder / "designed.toml").read_text()
+    figures = report["figures"]
+    assert f"over {figures['teeth_in_mesh']} teeth in mesh" in text
+    assert f"{figures['backlash_max_um']:.3f} um" in text
