@@ -71,7 +71,8 @@ def design_file_header(result: SynthesisResult, source: str) -> str:
         f"{result.evaluations} teeth judged).",
         *(["# circular_spline.flank_offset: the design's plus a backlash allowance of "
            f"{result.allowance * 1e3:.3f} um (thinner", "# CS teeth), the smallest that meets "
-           "the backlash and interference criteria."] if result.allowance else []),
+           "the interference criterion; the backlash below is of the", "# fitted flank "
+           "(report.json's), the parts have the allowance more."] if result.allowance else []),
         "# Reached (exact principle, build sampling): dual conjugation of both principles; CS "
         "arcs fitted",
         f"# to {f.concave_points} and {f.convex_points} active CTP points, fit residual "

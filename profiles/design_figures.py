@@ -13,7 +13,10 @@ will check in ``report.json``, without building anything:
   model; the 2D clearance sweep of ``strainwave check`` measures the same depth (to 0.01 um
   on the reference gear);
 * the normal backlash of every tooth in mesh at WG angle 0 (exact CS on exact kinematics),
-  smallest and largest, and how many teeth are in mesh.
+  smallest and largest, and how many teeth are in mesh, as report.json gives them: of the
+  fitted CS flank itself, the meshing analysis's, without the flank offset (which the
+  interference check and the CS tip circle do include: the parts as built have that much
+  more backlash).
 
 Two resolutions (:class:`Sampling`): ``SEARCH`` (200 samples of s, the swept boundary from
 the envelopes and corner paths, :mod:`strainwave.profiles.envelope_boundary`: about 0.05 s a
@@ -184,7 +187,9 @@ def measure_design(gear: GearParams, sampling: Sampling = SEARCH, flank_offset: 
             f"{base['concave_points']} CED-1 convex CTP points on the swept boundary"), **base)
     try:
         flank = synthesize_cs_flank(exact, active_points(boundary))
-        curve = FlankCurve(sample_cs_flank(flank.offset(flank_offset), sampling.flank_spacing))
+        curve = FlankCurve(sample_cs_flank(flank, sampling.flank_spacing))
+        built = flank.offset(flank_offset)
+        built_curve = FlankCurve(sample_cs_flank(built, sampling.flank_spacing))
     except DesignError as err:
         return DesignFigures(stage="no common tangent", message=str(err), **base)
     except ValueError as err:
@@ -201,7 +206,6 @@ def measure_design(gear: GearParams, sampling: Sampling = SEARCH, flank_offset: 
                                                   approximate_flank.convex.max_um)
     except DesignError:
         pass    # stays NaN: the approximate principle's flank cannot be fitted
-    built = flank.offset(flank_offset)
     # The check's model sweeps the FS; the envelope boundary is exact to the CTP sampling.
     check = results.get(check_principle, exact)
     check_boundary = boundary if check is exact and not sampling.brute_force else boundary_of(
@@ -214,7 +218,7 @@ def measure_design(gear: GearParams, sampling: Sampling = SEARCH, flank_offset: 
     fs_root = math.hypot(root[0], gear.neutral_radius + root[1]) + gear.radial_deformation
     base.update(backlash_min_um=float(table.normal.min() * 1e3),
                 backlash_max_um=float(table.normal.max() * 1e3), teeth_in_mesh=int(teeth),
-                cs_tip_clearance=float(curve.tip_radius - fs_root))
+                cs_tip_clearance=float(built_curve.tip_radius - fs_root))
     return DesignFigures(stage="complete", message="measured", flank=built, **base)
 
 

@@ -30,11 +30,11 @@ whole depth         h / m                                          1.0 to 2.0
 margin              kappa - kappa_0                                0.0005 to 0.03
 ==================  =============================================  ====================
 
-Where the two-arc CS flank leaves the smallest backlash negative (its common tangent cuts
-into the CED-1 envelope by more than the fit residual, which at small modules is a few
-hundredths of a micron), the search thins the CS teeth by the smallest CS flank offset that
-meets the backlash and interference margins (a backlash allowance, at most 0.005 m, added to
-the design's ``circular_spline.flank_offset``); the largest backlash pays for it.
+Where the two-arc CS flank cuts into the region the FS sweeps by more than the interference
+margin (its common tangent inside the CED-1 envelope; at large modules the fit residual
+alone is 0.5-0.9 um against a 0.5 um tolerance), the search thins the CS teeth by the
+smallest CS flank offset that meets it (a backlash allowance, at most 0.005 m, added to the
+design's ``circular_spline.flank_offset``; ``backlash_allowance=0`` keeps the offset).
 
 The objective is the largest normal backlash (um, scaled to the module 0.3175 mm) minus
 0.05 um per tooth in mesh (scaled to z1 = 160), plus penalties that grow continuously with
@@ -225,12 +225,11 @@ class _Problem:
 
     def allowance(self, figures: DesignFigures) -> float:
         """The CS flank offset (mm, >= 0, at most the options' allowance) that brings the
-        smallest backlash to 0.7 x the fit residual below zero and the interference to 0.6
-        of the tolerance (the search's margins); an offset moves every backlash up and the
-        interference depth down by itself."""
+        interference depth to 0.6 of the tolerance (the search's margin); an offset moves
+        the interference depth down by itself. (It does not change the backlash criterion:
+        report.json measures the backlash on the fitted flank without the offset.)"""
         c = self.options.criteria
-        need_um = max(0.0, -figures.backlash_min_um - 0.7 * figures.fit_residual_um,
-                      figures.interference_um - 0.6 * c.interference_tolerance * 1e3)
+        need_um = max(0.0, figures.interference_um - 0.6 * c.interference_tolerance * 1e3)
         return min(need_um * 1e-3, self.options.backlash_allowance * self.gear.module)
 
     def objective(self, figures: DesignFigures) -> float:
@@ -269,11 +268,8 @@ class _Problem:
         allowance = self.allowance(figures)
         if allowance:
             # An offset flank: every normal distance to it changes by the offset.
-            um = allowance * 1e3
             figures = dataclasses.replace(
-                figures, backlash_min_um=figures.backlash_min_um + um,
-                backlash_max_um=figures.backlash_max_um + um,
-                interference_um=figures.interference_um - um)
+                figures, interference_um=figures.interference_um - allowance * 1e3)
         penalty = self.penalty(figures)
         if not penalty:
             return self.objective(figures), figures, True, allowance

@@ -91,8 +91,10 @@ def test_above_the_band_the_convex_arc_is_undercut():
 def test_thicker_cs_teeth_interfere():
     """README: with the CS teeth 5 um thicker the check finds 5.06-5.10 um overlaps."""
     figures = measure_design(REFERENCE_GEAR, SEARCH, flank_offset=-0.005)
+    nominal = measure_design(REFERENCE_GEAR, SEARCH)
     assert figures.interference_um == pytest.approx(5.1, abs=0.06)
-    assert figures.backlash_min_um < -4.9
+    # The backlash is the meshing analysis's, of the fitted flank (report.json's figure).
+    assert figures.backlash_min_um == nominal.backlash_min_um
     failed = _failed(figures)
     assert "interference: deepest CS flank point inside the swept region" in failed
     # A looser tolerance accepts the same overlap.

@@ -40,7 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--keep-flank-offset", action="store_true",
                         help="keep circular_spline.flank_offset as the design gives it (by "
                              "default the search may add a backlash allowance of up to "
-                             "0.005 modules where the CS flank leaves negative backlash)")
+                             "0.005 modules where the CS flank would interfere)")
 
 
 class _SearchProgress:
