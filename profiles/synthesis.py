@@ -42,11 +42,14 @@ each criterion's shortfall, tighter than the verdict's limits (interference at m
 tolerance, fit residual 0.8 um, smallest backlash at least -0.7 x the fit residual), and
 steeply larger for teeth that get no CS flank at all (graded by how deep the CED-2 convex
 points lie). Each tooth is judged with the fast sampling ``SEARCH``
-(:mod:`~strainwave.profiles.design_figures`: about 0.1 s). The search is scipy's Nelder-Mead
-(adaptive) from the paper's tooth in modules, restarted from its best point with a fresh
-simplex while no tooth meets every criterion, and stopped when the best feasible tooth has
-not improved for ``patience`` evaluations or the budget is spent. The best feasible teeth are
-then verified with the build's own sampling (``VERIFY``) until one passes.
+(:mod:`~strainwave.profiles.design_figures`: about 0.06 s). The search is scipy's
+Nelder-Mead (adaptive) from the paper's tooth in modules; while no tooth meets every
+criterion it restarts every ``restart_after`` evaluations, first from a short tooth with wide
+arcs (what gears of 60 to 80 teeth need), then from its best point with a larger simplex; it
+stops when the best feasible tooth has not improved for ``patience`` evaluations or the
+budget is spent. The feasible teeth are then verified with the build's own sampling
+(``VERIFY``), the best by objective alternating with those of the largest backlash margin,
+until one passes.
 """
 
 from __future__ import annotations
@@ -91,7 +94,7 @@ class SynthesisOptions:
 
     Attributes
     ----------
-    max_evaluations : teeth judged at most (each about 0.1 s on an idle 2-core machine).
+    max_evaluations : teeth judged at most (each about 0.06 s on an idle 2-core machine).
     patience : stop when the best feasible tooth has not improved for this many evaluations.
     restart_after : restart Nelder-Mead from its best point after this many evaluations
         without any feasible tooth.
@@ -104,8 +107,8 @@ class SynthesisOptions:
         ``flank_offset`` as a backlash allowance; 0 keeps the design's offset as it is.
     """
 
-    max_evaluations: int = 600
-    patience: int = 120
+    max_evaluations: int = 800
+    patience: int = 100
     restart_after: int = 150
     verify: int = 6
     criteria: DesignCriteria = DesignCriteria()
@@ -182,9 +185,9 @@ class _Problem:
         self.best: tuple[float, np.ndarray, DesignFigures | None] = (math.inf, np.zeros(9), None)
         self.best_feasible = math.inf
         self.best_feasible_at = -1
-        #: (objective, variables, coefficient, allowance) of every tooth that met the search's
-        #: criteria.
-        self.feasible: list[tuple[float, np.ndarray, float, float]] = []
+        #: (objective, variables, coefficient, allowance, backlash margin um) of every tooth
+        #: that met the search's criteria.
+        self.feasible: list[tuple[float, np.ndarray, float, float, float]] = []
         self.best_allowance = 0.0
         self.history: list[tuple[int, float]] = []
 
@@ -287,7 +290,9 @@ class _Problem:
         if value < self.best[0]:
             self.best, self.best_allowance = (value, x.copy(), figures), allowance
         if feasible:
-            self.feasible.append((value, x.copy(), figures.deformation_coefficient, allowance))
+            margin = figures.backlash_min_um + figures.fit_residual_um
+            self.feasible.append((value, x.copy(), figures.deformation_coefficient, allowance,
+                                  margin))
             # Patience counts from the last improvement worth having (0.005 um).
             if value < self.best_feasible - 0.005:
                 self.best_feasible_at = self.evaluations
@@ -328,8 +333,16 @@ def synthesize(gear: GearParams, options: SynthesisOptions = SynthesisOptions(),
     started = time.perf_counter()
     problem = _Problem(gear, options, progress)
     start = dataclasses.replace(start, root_distance=problem.root_distance)
-    u = np.clip((_variables(start, 0.002) - _LOW) / (_HIGH - _LOW), 0.0, 1.0)
-    restarts, size = 0, 0.08
+    first = np.clip((_variables(start, 0.002) - _LOW) / (_HIGH - _LOW), 0.0, 1.0)
+    # Where the first start finds nothing, the second: the short, wide-arc tooth that the
+    # gears of 60 to 80 teeth need (measured: rho_a and rho_f about 2.4 m, h_l 0.35 m,
+    # h 1.35 m); later restarts go from the best tooth so far with a larger simplex.
+    second = first.copy()
+    for name, value in (("convex_radius", 2.4), ("concave_radius", 2.4),
+                        ("tangent_length", 0.35), ("whole_depth", 1.35)):
+        i = [v[0] for v in VARIABLES].index(name)
+        second[i] = (value - _LOW[i]) / (_HIGH[i] - _LOW[i])
+    u, restarts, size = first, 0, 0.08
     while True:
         budget = options.restart_after if problem.best_feasible_at < 0 else options.max_evaluations
         try:
@@ -340,8 +353,11 @@ def synthesize(gear: GearParams, options: SynthesisOptions = SynthesisOptions(),
             break
         if problem.best_feasible_at >= 0 and problem.evaluations >= options.max_evaluations:
             break
-        u = (problem.best[1] - _LOW) / (_HIGH - _LOW)
-        restarts, size = restarts + 1, min(0.25, size * 1.5)
+        restarts += 1
+        if restarts == 1 and problem.best_feasible_at < 0:
+            u = second
+        else:
+            u, size = (problem.best[1] - _LOW) / (_HIGH - _LOW), min(0.25, size * 1.5)
     return _verify(problem, options, restarts, started)
 
 
@@ -367,7 +383,12 @@ def _verify(problem: _Problem, options: SynthesisOptions, restarts: int,
 
     tried: list[np.ndarray] = []
     first_failure = None
-    for value, x, kappa, allowance in sorted(problem.feasible, key=lambda item: item[0]):
+    by_objective = sorted(problem.feasible, key=lambda item: item[0])
+    # Alternate the best by objective with the most robust (largest backlash margin, the
+    # criterion that the finer sampling moves most).
+    by_margin = sorted(problem.feasible, key=lambda item: -item[4])
+    order = [c for pair in zip(by_objective, by_margin) for c in pair]
+    for value, x, kappa, allowance, _ in order:
         if any(np.allclose(x, other, rtol=0, atol=1e-9) for other in tried):
             continue
         tried.append(x)
