@@ -14,6 +14,8 @@ import math
 import textwrap
 from typing import Any
 
+from strainwave.profiles import GearParams
+from strainwave.profiles.conjugation_band import conjugation_band
 from strainwave.profiles.design_figures import DesignCriteria
 from strainwave.profiles.synthesis import SynthesisOptions, SynthesisResult
 from strainwave.profiles.tooth_proportions import DEFAULT_PROPORTION_LIMITS
@@ -21,7 +23,7 @@ from strainwave.profiles.tooth_proportions import DEFAULT_PROPORTION_LIMITS
 from .design import Design, design_to_mapping
 
 __all__ = ["synthesis_options", "designed", "design_file_header", "synthesis_to_dict",
-           "failure_line"]
+           "failure_line", "band_hint"]
 
 
 def synthesis_options(design: Design, max_evaluations: int,
@@ -136,3 +138,23 @@ def failure_line(result: SynthesisResult) -> str:
         figures.append(f"stopped at: {f.stage}")
     return (f"no tooth meets the criteria after {result.evaluations} teeth judged: "
             f"{result.message}; best reached: " + ", ".join(figures))
+
+
+def band_hint(gear: GearParams) -> str:
+    """What a refusal for lack of a conjugate CS flank adds: the band of deformation
+    coefficients that do conjugate for this tooth and gear (a scan), or that none does and
+    where to turn.
+
+    Examples
+    --------
+    >>> from strainwave.profiles import REFERENCE_GEAR
+    >>> band_hint(REFERENCE_GEAR)
+    'for this tooth and gear the CS flank conjugates at deformation_coefficient 0.995-1.005 (a scan of 0.80-1.20 by 0.0025)'
+    """
+    band = conjugation_band(gear)
+    low, high = band.scanned
+    if band.empty:
+        return (f"for this tooth and gear {band.text()}: `strainwave design` searches a tooth "
+                "that does")
+    return (f"for this tooth and gear the CS flank conjugates at {band.text()} (a scan of "
+            f"{low:.2f}-{high:.2f} by {band.step:g})")

@@ -69,3 +69,33 @@ def test_threshold_by_bisection():
 def test_band_text_joins_runs():
     band = ConjugationBand(((0.9, 0.9125), (1.0, 1.0025)), (0.8, 1.2), 0.0025, 0.0)
     assert band.text() == "deformation_coefficient 0.90-0.9125 and 1.00-1.0025"
+
+
+# --------------------------------------------------------------------------------------------
+# The band in the refusal of a design without a conjugate CS flank (issue 12, point 3)
+
+
+def _refusal(tmp_path, *overrides: str) -> str:
+    from cli_runner import run_cli
+
+    args = [item for pair in (("--set", o) for o in overrides) for item in pair]
+    run = run_cli("build", *args, "--out", tmp_path / "out")
+    assert run.returncode == 2 and run.stdout == ""
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("strainwave: error: design 'reference' "
+                                                   "cannot be built: "), run.stderr
+    assert not (tmp_path / "out").exists()
+    return lines[0]
+
+
+def test_a_refusal_gives_the_band(tmp_path):
+    line = _refusal(tmp_path, "wave_generator.deformation_coefficient=0.98")
+    assert "not dual conjugate" in line
+    assert line.endswith("for this tooth and gear the CS flank conjugates at "
+                         "deformation_coefficient 0.995-1.005 (a scan of 0.80-1.20 by 0.0025)")
+
+
+def test_a_refusal_says_when_no_coefficient_conjugates(tmp_path):
+    line = _refusal(tmp_path, "gear.flexspline_teeth=60", "gear.circular_spline_teeth=62")
+    assert line.endswith("for this tooth and gear no deformation_coefficient in 0.80-1.20 "
+                         "conjugates: `strainwave design` searches a tooth that does")

@@ -66,15 +66,19 @@ def design_error(design: "Design", doing: str, err: Exception) -> InputError:
     built. A key's error is worded as the design file spells the key. A refusal for lack of
     dual conjugation speaks of CTP pieces and roots, not of keys: it names the keys that
     decide conjugation (those marked so in the registry), with their values, so that the user
-    knows what to change. Any other error is shown as it is: it names a key only when one
-    decided it."""
+    knows what to change, and the band of deformation coefficients in which this tooth and
+    gear do conjugate (a scan, a few seconds) or that none does. Any other error is shown as
+    it is: it names a key only when one decided it."""
     from strainwave.profiles import ConjugationError, ParameterError
     from strainwave.profiles.keys import toml_message
 
     detail = toml_message(err) if isinstance(err, ParameterError) else str(err)
     message = f"design {design.name!r} cannot be {doing}: {detail}"
     if isinstance(err, ConjugationError):
-        message += f" (conjugation is set by {conjugation_keys(design)}; change these)"
+        from ..design_synthesis import band_hint
+
+        message += (f" (conjugation is set by {conjugation_keys(design)}; change these); "
+                    f"{band_hint(design.gear)}")
     return InputError(message)
 
 
