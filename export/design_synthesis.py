@@ -34,7 +34,7 @@ def synthesis_options(design: Design, max_evaluations: int,
     return SynthesisOptions(
         max_evaluations=max_evaluations,
         backlash_allowance=SynthesisOptions.backlash_allowance if allowance else 0.0,
-        patience=max(20, min(120, max_evaluations // 5)),
+        patience=max(20, min(100, max_evaluations // 5)),
         restart_after=max(20, min(150, max_evaluations // 4)),
         criteria=DesignCriteria(interference_tolerance=design.check.tolerance),
         flank_offset=design.circular_spline.flank_offset,

@@ -107,7 +107,7 @@ class SynthesisOptions:
         ``flank_offset`` as a backlash allowance; 0 keeps the design's offset as it is.
     """
 
-    max_evaluations: int = 800
+    max_evaluations: int = 1500
     patience: int = 100
     restart_after: int = 150
     verify: int = 6

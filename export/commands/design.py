@@ -35,8 +35,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print the chosen values, the objective and every criterion as "
                              "one JSON object")
     parser.add_argument("--force", action="store_true", help="replace an existing NEW.toml")
-    parser.add_argument("--evaluations", type=int, default=800, metavar="N",
-                        help="teeth the search judges at most (default 800, about 0.06 s each)")
+    parser.add_argument("--evaluations", type=int, default=1500, metavar="N",
+                        help="teeth the search judges at most (default 1500, about 0.06 s "
+                             "each; it stops sooner once a tooth meets the criteria and stops "
+                             "improving)")
     parser.add_argument("--keep-flank-offset", action="store_true",
                         help="keep circular_spline.flank_offset as the design gives it (by "
                              "default the search may add a backlash allowance of up to "
