@@ -19,20 +19,21 @@ so it must be a plain folder name.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, ClassVar
 
 from strainwave.cad.params import (CheckParams, CircularSplineParams, ExportParams,
                                    FlexsplineParams)
 from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
                                  ParameterError, SolverParams, WaveGeneratorParams)
-from strainwave.profiles.keys import KEYS, SECTIONS, keys_of, toml_message
+from strainwave.profiles.keys import KEYS, SECTIONS, check_fields, keys_of, toml_message
 
 __all__ = ["Design", "DesignFileError", "load_design", "design_from_mapping", "design_to_mapping",
-           "design_units", "check_value", "parse_override", "check_name", "preset_design", "PRESET_NAMES",
-           "SCHEMA", "SCHEMA_KEYS"]
+           "design_units", "check_value", "parse_override", "check_name", "preset_design",
+           "PRESET_NAMES", "SCHEMA", "SCHEMA_KEYS", "TOOTH_LENGTHS", "tooth_in_both_units"]
 
 PRESET_NAMES = tuple(PRESETS)
 
@@ -46,8 +47,12 @@ class Design:
     """A named gear design as the command line uses it.
 
     The part and export sections have defaults, so ``Design(name, gear, solver)`` is a
-    complete design.
+    complete design. ``tooth_unit`` (the key ``tooth.unit``) is how its file gives the
+    [tooth] lengths: ``"mm"`` or ``"module"`` (multiples of gear.module); the tooth inside is
+    in mm either way.
     """
+
+    KEY_OWNER: ClassVar[str] = "design"
 
     name: str
     gear: GearParams
@@ -56,6 +61,10 @@ class Design:
     circular_spline: CircularSplineParams = CircularSplineParams()
     check: CheckParams = CheckParams()
     export: ExportParams = ExportParams()
+    tooth_unit: str = "mm"
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
 
 #: The sections that are one ``*Params`` of :class:`Design` each, by attribute.
@@ -64,7 +73,7 @@ _PARTS: dict[str, type] = {"solver": SolverParams, "flexspline": FlexsplineParam
                            "export": ExportParams}
 #: Where each key owner (``KEY_OWNER``) sits in a Design.
 _OWNERS: dict[str, Callable[[Design], Any]] = {
-    "gear": lambda d: d.gear, "tooth": lambda d: d.gear.tooth,
+    "design": lambda d: d, "gear": lambda d: d.gear, "tooth": lambda d: d.gear.tooth,
     "wave_generator": lambda d: d.gear.wave_generator,
     **{name: (lambda d, name=name: getattr(d, name)) for name in _PARTS}}
 
@@ -76,27 +85,71 @@ SCHEMA: dict[str, dict[str, tuple[str, str]]] = {
 SCHEMA_KEYS: tuple[str, ...] = tuple(KEYS)
 
 
+#: The [tooth] keys that are lengths: in mm or in modules, as ``tooth.unit`` says.
+TOOTH_LENGTHS: tuple[str, ...] = tuple(k.name for k in KEYS.values()
+                                       if k.section == "tooth" and k.kind == "length")
+
+
+def _per_module(length: float, module: float) -> float:
+    """``length`` (mm) in modules, the double whose product with ``module`` is ``length``
+    again when one lies within two ulps of the quotient (so a file in modules loads back as
+    the design it was written from, bit for bit)."""
+    value = length / module
+    for candidate in (value, *(math.nextafter(value, d) for d in (math.inf, -math.inf)),
+                      *(math.nextafter(math.nextafter(value, d), d) for d in (math.inf,
+                                                                               -math.inf))):
+        if candidate * module == length:
+            return candidate
+    return value
+
+
+def _convert_tooth(tooth: dict[str, Any], module: float, to: str) -> None:
+    """The [tooth] lengths of a mapping from one unit to the other (``to``), in place."""
+    for name in TOOTH_LENGTHS:
+        if name in tooth:
+            tooth[name] = (tooth[name] * module if to == "mm"
+                           else _per_module(tooth[name], module))
+    tooth["unit"] = to
+
+
 def design_to_mapping(design: Design) -> dict[str, Any]:
-    """The TOML-shaped mapping of a design (degrees, mm). Keys left open (``None``: they
-    follow the gear or are derived) stay out."""
+    """The TOML-shaped mapping of a design (degrees, mm; the [tooth] lengths in the design's
+    ``tooth_unit``). Keys left open (``None``: they follow the gear or are derived) stay
+    out."""
     mapping: dict[str, Any] = {"name": design.name, **{section: {} for section in SECTIONS}}
     for key in KEYS.values():
         value = getattr(_OWNERS[key.owner](design), key.field)
         if value is not None:
             mapping[key.section][key.name] = key.to_toml(value)
+    if design.tooth_unit == "module":
+        _convert_tooth(mapping["tooth"], design.gear.module, "module")
     return mapping
 
 
 def design_units(mapping: dict[str, Any]) -> dict[str, Any]:
     """The unit of every value of a :func:`design_to_mapping` result, in its shape ("" for
-    counts, ratios and choices)."""
-    return {section: {name: KEYS[f"{section}.{name}"].unit for name in values}
+    counts, ratios and choices; "module" for the [tooth] lengths of a tooth in modules)."""
+    in_modules = mapping.get("tooth", {}).get("unit") == "module"
+    return {section: {name: "module" if in_modules and section == "tooth"
+                      and name in TOOTH_LENGTHS else KEYS[f"{section}.{name}"].unit
+                      for name in values}
             for section, values in mapping.items() if isinstance(values, dict)}
 
 
+def tooth_in_both_units(gear: GearParams) -> dict[str, dict[str, float]]:
+    """The [tooth] lengths of ``gear`` in mm and in modules: ``{"mm": {...}, "modules":
+    {...}}`` (the derived concave centre and tangent length included)."""
+    tooth, module = gear.tooth, gear.module
+    mm = {name: getattr(tooth, name) for name in TOOTH_LENGTHS if getattr(tooth, name) is not None}
+    for name in ("tangent_length", "concave_shift", "concave_offset"):
+        mm[name] = getattr(tooth, "derived_" + name)
+    return {"mm": mm, "modules": {name: value / module for name, value in mm.items()}}
+
+
 def preset_design(name: str) -> Design:
-    """The built-in design ``name`` (a key of PRESETS) with the default solver and parts."""
-    return Design(name=name, gear=PRESETS[name], solver=SolverParams())
+    """The built-in design ``name`` (a key of PRESETS) with the default solver and parts; its
+    tooth is in modules (``tooth.unit = "module"``), so it follows ``gear.module``."""
+    return Design(name=name, gear=PRESETS[name], solver=SolverParams(), tooth_unit="module")
 
 
 def _shown(value: Any) -> str:
@@ -128,10 +181,24 @@ def check_name(value: Any) -> str:
 def design_from_mapping(data: dict[str, Any], base: Design | None = None) -> Design:
     """Validate a TOML-shaped mapping on top of ``base`` (default: the reference preset).
 
-    Keys missing from ``data`` keep the base's values. Raises :class:`DesignFileError`.
+    Keys missing from ``data`` keep the base's values. The [tooth] lengths of ``data`` are in
+    its ``tooth.unit``: given, or mm when it gives tooth lengths, else the base's; the base's
+    tooth is turned into that unit first (with the base's module), so that a tooth in mm
+    stays in mm and a tooth in modules follows ``gear.module``. Raises
+    :class:`DesignFileError`.
     """
     base = base or preset_design("reference")
     merged = design_to_mapping(base)
+    # The base's tooth in mm as it is, for the lengths that come through unchanged in
+    # modules: v * m need not give the mm value bit for bit, the base's own value does.
+    kept_mm = {name: getattr(base.gear.tooth, name) for name in TOOTH_LENGTHS}
+    given = data.get("tooth")
+    if isinstance(given, dict):
+        unit = (check_value("tooth.unit", given["unit"]) if "unit" in given
+                else "mm" if any(name in given for name in TOOTH_LENGTHS)
+                else merged["tooth"]["unit"])
+        if unit != merged["tooth"]["unit"]:
+            _convert_tooth(merged["tooth"], base.gear.module, unit)
     for key, value in data.items():
         if key == "name":
             merged["name"] = check_name(value)
@@ -149,7 +216,13 @@ def design_from_mapping(data: dict[str, Any], base: Design | None = None) -> Des
     if ("concave_shift" in tooth_given or "concave_offset" in tooth_given) \
             and "tangent_length" not in tooth_given:
         merged["tooth"].pop("tangent_length", None)
-    return _build(merged)
+    exact = {}
+    if merged["tooth"].get("unit") == "module" and merged["gear"]["module"] == base.gear.module:
+        base_modules = {name: _per_module(value, base.gear.module)
+                        for name, value in kept_mm.items() if value is not None}
+        exact = {name: kept_mm[name] for name, value in base_modules.items()
+                 if merged["tooth"].get(name) == value}
+    return _build(merged, exact)
 
 
 def check_value(dotted: str, value: Any) -> Any:
@@ -183,9 +256,18 @@ def _fields(m: dict[str, Any], owner: str) -> dict[str, Any]:
             if k.name in m[k.section]}
 
 
-def _build(m: dict[str, Any]) -> Design:
+def _build(m: dict[str, Any], exact_mm: dict[str, float] | None = None) -> Design:
+    """The design of a merged mapping; ``exact_mm``: [tooth] lengths (mm) to take as they
+    are instead of multiplying their module value again (see design_from_mapping)."""
+    unit = m["tooth"].get("unit", "mm")
+    tooth = _fields(m, "tooth")
+    if unit == "module":
+        for key in keys_of("tooth"):
+            if key.section == "tooth" and key.kind == "length" and key.field in tooth:
+                tooth[key.field] = (exact_mm or {}).get(key.name,
+                                                        tooth[key.field] * m["gear"]["module"])
     try:
-        gear = GearParams(tooth=DCAParams(**_fields(m, "tooth")),
+        gear = GearParams(tooth=DCAParams(**tooth),
                           wave_generator=WaveGeneratorParams(**_fields(m, "wave_generator")),
                           **_fields(m, "gear"))
         parts = {name: params(**_fields(m, name)) for name, params in _PARTS.items()}
@@ -193,10 +275,14 @@ def _build(m: dict[str, Any]) -> Design:
         # or written (the CS tip radius needs the solved flank and is checked at build time).
         parts["circular_spline"].resolve(gear, parts["flexspline"].resolve(gear))
     except ParameterError as err:
-        raise DesignFileError(toml_message(err)) from err
+        message = toml_message(err)
+        if unit == "module" and err.parameter.startswith("tooth.") and err.unit == "mm":
+            message += (f" (the [tooth] lengths are in modules of gear.module = "
+                        f"{m['gear']['module']:g} mm)")
+        raise DesignFileError(message) from err
     except DesignError as err:
         raise DesignFileError(str(err)) from err
-    return Design(name=m["name"], gear=gear, **parts)
+    return Design(name=m["name"], gear=gear, tooth_unit=unit, **parts)
 
 
 def parse_override(text: str) -> tuple[str, str, Any]:

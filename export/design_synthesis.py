@@ -20,7 +20,7 @@ from strainwave.profiles.design_figures import DesignCriteria
 from strainwave.profiles.synthesis import SynthesisOptions, SynthesisResult
 from strainwave.profiles.tooth_proportions import DEFAULT_PROPORTION_LIMITS
 
-from .design import Design, design_to_mapping
+from .design import Design, design_to_mapping, tooth_in_both_units
 
 __all__ = ["synthesis_options", "designed", "design_file_header", "synthesis_to_dict",
            "failure_line", "band_hint"]
@@ -43,9 +43,11 @@ def synthesis_options(design: Design, max_evaluations: int,
 
 def designed(design: Design, result: SynthesisResult, name: str) -> Design:
     """``design`` with the searched tooth and coefficient (and the CS flank offset with the
-    backlash allowance, when the search added one), named ``name``."""
+    backlash allowance, when the search added one), named ``name``; its tooth in modules, as
+    the search chose it."""
     flank = dataclasses.replace(design.circular_spline, flank_offset=result.flank_offset)
-    return dataclasses.replace(design, name=name, gear=result.gear, circular_spline=flank)
+    return dataclasses.replace(design, name=name, gear=result.gear, circular_spline=flank,
+                               tooth_unit="module")
 
 
 def _limits_text() -> str:
@@ -94,17 +96,18 @@ def design_file_header(result: SynthesisResult, source: str) -> str:
 
 def synthesis_to_dict(result: SynthesisResult, design: Design | None,
                       output: str | None) -> dict[str, Any]:
-    """The JSON of a search: chosen values (mm and modules), the objective, every criterion
-    with its value and limit, the figures, the search's effort."""
+    """The JSON of a search: the written design (as its file holds it) and the chosen values
+    (the tooth in mm and in modules, the coefficient, the flank offset), the objective, every
+    criterion with its value and limit, the figures, the search's effort."""
     f = result.figures
-    chosen = design_to_mapping(design) if design is not None else None
+    both = tooth_in_both_units(result.gear)
     return {
         "success": result.success,
         "message": result.message,
         "output": output,
-        "chosen": {"tooth_mm": chosen["tooth"] if chosen else None,
-                   "tooth_modules": {k: (math.degrees(v) if k == "pressure_angle" else v)
-                                     for k, v in dataclasses.asdict(result.proportions).items()},
+        "design": design_to_mapping(design) if design is not None else None,
+        "chosen": {"tooth_mm": both["mm"], "tooth_modules": both["modules"],
+                   "pressure_angle_deg": math.degrees(result.gear.tooth.pressure_angle),
                    "deformation_coefficient": result.gear.wave_generator.deformation_coefficient,
                    "flank_offset_mm": result.flank_offset,
                    "backlash_allowance_mm": result.allowance},

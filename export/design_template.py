@@ -40,7 +40,8 @@ def resolved_defaults(design: Design) -> dict[str, float]:
     from strainwave.cad.outline import built_cs_flank, circular_spline_outline
 
     tooth = design.gear.tooth
-    values = {key_name(tooth, field): getattr(tooth, "derived_" + field)
+    scale = 1.0 / design.gear.module if design.tooth_unit == "module" else 1.0
+    values = {key_name(tooth, field): getattr(tooth, "derived_" + field) * scale
               for field in ("tangent_length", "concave_shift", "concave_offset")}
     fs = design.flexspline.resolve(design.gear)
     cs = design.circular_spline.resolve(design.gear, fs)
@@ -69,6 +70,22 @@ def _literal(value: Any, exact: bool) -> str:
     return text if any(c in text for c in ".e") else text + ".0"
 
 
+def _comment(design: Design, key, given: dict[str, Any], defaults: dict[str, float]) -> str:
+    """The comment line of a key; a [tooth] length says its unit and the value in the other
+    unit too (a tooth in modules: "(x gear.module = 0.19 mm, ..."; in mm: "(mm = 0.598 m,")."""
+    text = key.comment()
+    if key.section != "tooth" or key.kind != "length":
+        return text
+    value = given["tooth"].get(key.name, defaults.get(key.dotted))
+    module = design.gear.module
+    if design.tooth_unit == "module":
+        other = f"x gear.module = {value * module:.6g} mm" if value is not None else \
+            "x gear.module"
+    else:
+        other = f"mm = {value / module:.6g} m" if value is not None else "mm"
+    return text.replace("(mm", f"({other}", 1)
+
+
 def render_template(design: Design, preset: str, defaults: dict[str, float],
                     header: str | None = None) -> str:
     """The commented TOML text of ``design``.
@@ -86,7 +103,7 @@ def render_template(design: Design, preset: str, defaults: dict[str, float],
     for section, note in SECTIONS.items():
         lines += ["", f"# {note}", f"[{section}]"]
         for key in (k for k in KEYS.values() if k.section == section):
-            lines.append(f"# {key.comment()}")
+            lines.append(f"# {_comment(design, key, given, defaults)}")
             if key.name in given[section]:
                 lines.append(f"{key.name} = {_literal(given[section][key.name], exact=True)}")
             else:

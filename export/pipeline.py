@@ -131,7 +131,7 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
     from strainwave.profiles import solve
 
     from .analysis_report import analysis_to_dict, analyze_design
-    from .design import design_to_mapping, design_units
+    from .design import design_to_mapping, design_units, tooth_in_both_units
     from .solution import solution_to_dict
     from .tables import write_backlash_csv, write_ctp_csv, write_trajectory_csv
 
@@ -259,6 +259,7 @@ def build_design(design, folder: Path, progress: Progress) -> BuildResult:
     report = _drop_seconds({
         "design": design_to_mapping(design),
         "design_units": design_units(design_to_mapping(design)),
+        "tooth": tooth_in_both_units(design.gear),
         "units": {"length": "mm", "angle": "deg", "clearance": "um", "area": "mm^2",
                   "volume": "mm^3"},
         "solve": solutions,

@@ -248,14 +248,22 @@ def render_html(report: dict[str, Any], images: list[tuple[Path, str]],
                           c["passed"], c["detail"]] for c in checks]))
     parts.append("<h2>Design</h2>")
     design_rows = []
+    units = report.get("design_units", {})
     for section, values in report.get("design", {}).items():
         if isinstance(values, dict):
             for name, value in values.items():
                 key = KEYS.get(f"{section}.{name}")
-                design_rows.append([f"{section}.{name}", value, key.unit if key else ""])
+                unit = units.get(section, {}).get(name, key.unit if key else "")
+                design_rows.append([f"{section}.{name}", value, unit])
         else:
             design_rows.append([section, values, ""])
     parts.append(_table(["key", "value", "unit"], design_rows))
+    tooth = report.get("tooth")
+    if tooth:
+        parts.append("<h2>Tooth in mm and in modules</h2>")
+        parts.append(_table(["tooth length", "mm", "modules"],
+                            [[name, value, tooth["modules"][name]]
+                             for name, value in tooth["mm"].items()]))
     for principle, sol in report.get("solve", {}).items():
         parts.append(f"<h2>Conjugate existent domains: {html.escape(principle)} principle</h2>")
         rows = [[d["name"], s["segment"], *(s["s_mm"] or [None, None]),

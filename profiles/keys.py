@@ -46,7 +46,8 @@ __all__ = [
     "Bounds", "Key", "Kind", "KEYS", "POSITIVE", "SECTIONS", "check_fields", "default",
     "key_for_parameter", "key_name", "keys_of", "refuse", "toml_message",
     "Principle", "PRINCIPLES", "WaveGeneratorLaw", "WAVE_GENERATOR_LAWS", "FlexsplineShape",
-    "FLEXSPLINE_SHAPES", "WHOLE_DEPTH_MODULES", "SOLVER_GRID_LIMIT", "MAX_DEFORMATION_SHARE",
+    "FLEXSPLINE_SHAPES", "ToothUnit", "TOOTH_UNITS", "WHOLE_DEPTH_MODULES", "SOLVER_GRID_LIMIT",
+    "MAX_DEFORMATION_SHARE",
     "MIN_RIM", "ROOT_CLEARANCE_MODULES",
 ]
 
@@ -56,6 +57,8 @@ WaveGeneratorLaw = Literal["ellipse", "cosine"]
 WAVE_GENERATOR_LAWS: tuple[str, ...] = get_args(WaveGeneratorLaw)
 FlexsplineShape = Literal["cup", "hat", "ring"]
 FLEXSPLINE_SHAPES: tuple[str, ...] = get_args(FlexsplineShape)
+ToothUnit = Literal["mm", "module"]
+TOOTH_UNITS: tuple[str, ...] = get_args(ToothUnit)
 
 #: Allowed tooth whole depth h in modules. ISO 53 full depth is 2.25 m and strain wave
 #: gear teeth are shorter (the reference: 1.53 m); outside this band the numbers are a typo
@@ -100,6 +103,11 @@ KEYS: dict[str, Key] = {k.dotted: k for k in (
         conjugation=True),
     Key("gear", "circular_spline_teeth", "count", "z2, CS teeth",
         rule="z2 - z1 > 0 and even: two-lobe WG", conjugation=True),
+    # Held by the design (export.design.Design), not by the tooth: the math is in mm always.
+    Key("tooth", "unit", "choice", "unit of the [tooth] lengths: mm, or multiples of "
+        "gear.module (the tooth then scales with the module)", choices=TOOTH_UNITS,
+        owner="design", field="tooth_unit",
+        rule="left out: mm when the file gives tooth lengths, else the preset's, module"),
     _tooth("addendum", "length", "h_a, pitch line to tip", POSITIVE, rule="below whole_depth"),
     _tooth("whole_depth", "length", "h, root to tip", POSITIVE,
            rule=f"above addendum, {_H_LOW:g} to {_H_HIGH:g} x module"),

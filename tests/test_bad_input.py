@@ -49,7 +49,7 @@ CASES = [
          "tooth.concave_offset = 0.3214 mm"),
     Case("half-a-concave-centre", "[tooth]\nconcave_shift = 0.11\n", (),
          "tooth.concave_shift = 0.11 mm"),
-    Case("tooth-wider-than-the-pitch", "[gear]\nmodule = 0.195\n", (),
+    Case("tooth-wider-than-the-pitch", "[gear]\nmodule = 0.195\n[tooth]\nunit = \"mm\"\n", (),
          "tooth.concave_radius = 0.65 mm"),
     Case("teeth-overlap-at-the-root",
          "[gear]\nmodule = 0.21\nflexspline_teeth = 20\ncircular_spline_teeth = 22\n"

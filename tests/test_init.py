@@ -25,7 +25,7 @@ _GIVEN = design_to_mapping(PRESET)
 #: Keys the preset leaves to a default: the template shows them commented out.
 OPEN_KEYS = [(s, k) for s in SCHEMA for k in SCHEMA[s] if k not in _GIVEN[s]]
 CHOICES = {"wave_generator.law": WAVE_GENERATOR_LAWS, "flexspline.shape": FLEXSPLINE_SHAPES,
-           "check.principle": ("exact", "approximate")}
+           "check.principle": ("exact", "approximate"), "tooth.unit": ("mm", "module")}
 KEY_LINE = re.compile(r"^(# )?(\w+) = (.+)$")
 
 
@@ -94,7 +94,10 @@ def test_every_key_has_a_comment_with_its_unit_and_what_is_allowed(lines_by_key,
     above, _, _ = lines_by_key[(section, key)]
     assert above.startswith("# ") and not KEY_LINE.match(above), above
     kind, unit = SCHEMA[section][key]
-    if unit:
+    if section == "tooth" and unit == "mm":
+        # The preset's tooth is in modules: the comment says so, and the value in mm.
+        assert re.search(r"\(x gear\.module = [\d.]+ mm", above), above
+    elif unit:
         assert f"({unit}" in above, above
     if kind == "count":
         assert "whole number" in above, above
@@ -131,9 +134,10 @@ def test_commented_values_are_what_the_keys_resolve_to(lines_by_key, flank):
     for section, key in OPEN_KEYS:
         value = tomllib.loads(f"v = {lines_by_key[(section, key)][2]}")["v"]
         if section == "tooth":
+            # The preset's tooth is in modules (tooth.unit = "module").
             shift, offset = (PRESET.gear.tooth.derived_concave_shift,
                              PRESET.gear.tooth.derived_concave_offset)
-            expected = shift if key == "concave_shift" else offset
+            expected = (shift if key == "concave_shift" else offset) / PRESET.gear.module
         elif section == "flexspline":
             expected = resolved[key]
         else:

@@ -18,7 +18,8 @@ from strainwave.profiles import (REFERENCE_GEAR, ConjugationError, DesignError, 
 from strainwave.profiles.keys import KEYS, key_for_parameter, toml_message
 
 #: A valid instance of each key owner.
-OWNERS = {"gear": REFERENCE_GEAR, "tooth": REFERENCE_GEAR.tooth,
+OWNERS = {"design": preset_design("reference"), "gear": REFERENCE_GEAR,
+          "tooth": REFERENCE_GEAR.tooth,
           "wave_generator": REFERENCE_GEAR.wave_generator, "solver": SolverParams(),
           "flexspline": FlexsplineParams(), "circular_spline": CircularSplineParams(),
           "check": CheckParams(), "export": ExportParams()}

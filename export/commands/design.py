@@ -66,54 +66,6 @@ class _SearchProgress:
               file=sys.stderr, flush=True)
 
 
-def _module_of(args: argparse.Namespace) -> tuple[float | None, bool]:
-    """(the module the design asks for, whether it gives tooth keys of its own), read from
-    the file and the overrides without validating them (load_design does that)."""
-    import tomllib
-
-    from ..design import DesignFileError, parse_override
-
-    data: dict = {}
-    if args.design is not None:
-        try:
-            data = tomllib.loads(Path(args.design).read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-            return None, True           # load_design reports it
-    module = data.get("gear", {}).get("module") if isinstance(data.get("gear"), dict) else None
-    own_tooth = "tooth" in data
-    for text in args.overrides:
-        try:
-            section, key, value = parse_override(text)
-        except DesignFileError:
-            return None, True
-        own_tooth = own_tooth or section == "tooth"
-        if (section, key) == ("gear", "module"):
-            module = value
-    return (module if isinstance(module, (int, float)) else None), own_tooth
-
-
-def _gear_design(args: argparse.Namespace):
-    """The design whose gear is kept. Without tooth keys of its own, its tooth is the
-    preset's scaled to its module (the search starts from it and replaces it): a preset
-    tooth in mm would not fit another module and be refused before the search."""
-    import math
-
-    from strainwave.profiles import PRESETS
-    from strainwave.profiles.tooth_proportions import ToothProportions
-
-    module, own_tooth = _module_of(args)
-    extra: list[str] = []
-    if not own_tooth and module is not None and module > 0:
-        base = PRESETS[args.preset or "reference"].tooth
-        tooth = ToothProportions.of_tooth(base).tooth(float(module))
-        extra = [f"tooth.{name}={getattr(tooth, name)!r}" for name in
-                 ("addendum", "whole_depth", "root_distance", "convex_radius", "convex_shift",
-                  "convex_offset", "concave_radius", "tangent_length")]
-        extra.append(f"tooth.pressure_angle_deg={math.degrees(tooth.pressure_angle)!r}")
-    return read_design(argparse.Namespace(design=args.design, preset=args.preset,
-                                          overrides=[*extra, *args.overrides]))
-
-
 def run(args: argparse.Namespace) -> int:
     from strainwave.profiles.synthesis import synthesize
 
@@ -127,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(problem)
     if args.evaluations < 1:
         raise InputError(f"--evaluations {args.evaluations}: must be a whole number >= 1")
-    design = _gear_design(args)
+    design = read_design(args)
     options = synthesis_options(design, args.evaluations, not args.keep_flank_offset)
     print(f"strainwave design: searching a tooth for m = {design.gear.module:g} mm, z1 = "
           f"{design.gear.flexspline_teeth}, z2 = {design.gear.circular_spline_teeth}, "
