@@ -10,40 +10,17 @@ from __future__ import annotations
 import base64
 import html
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
 
+from strainwave.profiles.checks import Check
 from strainwave.profiles.keys import KEYS
 
 from .design import design_units
 
 __all__ = ["Check", "analysis_checks", "analysis_report", "render_html"]
-
-
-@dataclass(frozen=True)
-class Check:
-    """One verified figure: ``value`` against ``limit`` (``value <= limit`` unless
-    ``at_least``), in ``unit``."""
-
-    name: str
-    value: float
-    limit: float
-    unit: str
-    at_least: bool = False
-    detail: str = ""
-
-    @property
-    def passed(self) -> bool:
-        return self.value >= self.limit if self.at_least else self.value <= self.limit
-
-    def as_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "value": float(self.value),
-                "tolerance": float(self.limit), "unit": self.unit,
-                "rule": ">=" if self.at_least else "<=", "passed": bool(self.passed),
-                "detail": self.detail}
 
 
 def analysis_checks(analysis) -> list[Check]:

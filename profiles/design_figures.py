@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .analysis import FlankCurve, backlash, teeth_in_depth
+from .checks import Check
 from .envelope_boundary import envelope_boundary
 from .errors import DesignError
 from .fitting import CSFlank, fit_circle, sample_cs_flank, synthesize_cs_flank
@@ -43,8 +44,8 @@ from .swept import UNDERCUT_TOLERANCE_MM, SweptBoundary, active_points, swept_bo
 from .tooth_proportions import (DEFAULT_PROPORTION_LIMITS, ProportionLimits, ToothFigures,
                                 proportion_violations, tooth_figures)
 
-__all__ = ["Sampling", "SEARCH", "VERIFY", "DesignFigures", "measure_design", "Criterion",
-           "DesignCriteria", "assess", "boundary_of"]
+__all__ = ["Sampling", "SEARCH", "VERIFY", "DesignFigures", "measure_design", "DesignCriteria",
+           "assess", "boundary_of"]
 
 
 @dataclass(frozen=True)
@@ -223,29 +224,6 @@ def measure_design(gear: GearParams, sampling: Sampling = SEARCH, flank_offset: 
 
 
 @dataclass(frozen=True)
-class Criterion:
-    """One criterion of a design: ``value`` against ``limit`` (``value <= limit`` unless
-    ``at_least``), in ``unit``."""
-
-    name: str
-    value: float
-    limit: float
-    unit: str
-    at_least: bool = False
-
-    @property
-    def passed(self) -> bool:
-        if not math.isfinite(self.value):
-            return False
-        return self.value >= self.limit if self.at_least else self.value <= self.limit
-
-    def as_dict(self) -> dict:
-        return {"name": self.name, "value": float(self.value), "limit": float(self.limit),
-                "unit": self.unit, "rule": ">=" if self.at_least else "<=",
-                "passed": self.passed}
-
-
-@dataclass(frozen=True)
 class DesignCriteria:
     """What a working design must meet (mm).
 
@@ -262,33 +240,33 @@ class DesignCriteria:
     proportions: ProportionLimits = DEFAULT_PROPORTION_LIMITS
 
 
-def assess(figures: DesignFigures, criteria: DesignCriteria = DesignCriteria()) -> list[Criterion]:
+def assess(figures: DesignFigures, criteria: DesignCriteria = DesignCriteria()) -> list[Check]:
     """Every criterion of a design with its figure; a figure that could not be measured is
     NaN and fails."""
     f = figures
     tooth = f.tooth
     broken = proportion_violations(tooth, criteria.proportions) if tooth else [("tooth", 0, "")]
     return [
-        *(Criterion(f"{p}: sampled s with exactly two conjugate angles", *f.two_roots[p],
+        *(Check(f"{p}: sampled s with exactly two conjugate angles", *f.two_roots[p],
                     "samples", at_least=True) for p in ("exact", "approximate")),
-        Criterion("CED-1 convex CTP points on the swept boundary (CS concave arc)",
+        Check("CED-1 convex CTP points on the swept boundary (CS concave arc)",
                   f.concave_points, 8, "points", at_least=True),
-        Criterion("CED-2 convex CTP points on the swept boundary (CS convex arc)",
+        Check("CED-2 convex CTP points on the swept boundary (CS convex arc)",
                   f.convex_points, max(f.convex_points_needed, 8), "points", at_least=True),
-        Criterion("fitted CS arcs: gap between the circles (common tangent)",
+        Check("fitted CS arcs: gap between the circles (common tangent)",
                   f.arc_gap * 1e3, 0.0, "um", at_least=True),
-        Criterion("exact: largest CS arc fit residual", f.fit_residual_um,
+        Check("exact: largest CS arc fit residual", f.fit_residual_um,
                   criteria.fit_residual * 1e3, "um"),
-        Criterion("approximate: largest CS arc fit residual", f.approximate_fit_residual_um,
+        Check("approximate: largest CS arc fit residual", f.approximate_fit_residual_um,
                   criteria.fit_residual * 1e3, "um"),
-        Criterion("exact: CED-1 convex CTP depth inside the swept region",
+        Check("exact: CED-1 convex CTP depth inside the swept region",
                   f.ced1_convex_depth_um, criteria.ced1_depth * 1e3, "um"),
-        Criterion("interference: deepest CS flank point inside the swept region",
+        Check("interference: deepest CS flank point inside the swept region",
                   f.interference_um, criteria.interference_tolerance * 1e3, "um"),
-        Criterion("smallest normal backlash, teeth in mesh (against minus the fit residual)",
+        Check("smallest normal backlash, teeth in mesh (against minus the fit residual)",
                   f.backlash_min_um, -f.fit_residual_um, "um", at_least=True),
-        Criterion("CS tip circle outside the FS root circle at the major axis",
+        Check("CS tip circle outside the FS root circle at the major axis",
                   f.cs_tip_clearance * 1e3, criteria.cs_tip_clearance * 1e3, "um",
                   at_least=True),
-        Criterion("tooth proportions outside the accepted limits", len(broken), 0, "limits"),
+        Check("tooth proportions outside the accepted limits", len(broken), 0, "limits"),
     ]

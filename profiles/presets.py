@@ -47,33 +47,32 @@ REFERENCE_GEAR = GearParams(
 #: The reference tooth's d_s in modules, kept by the search (the FS rim is not searched).
 _ROOT_DISTANCE = 0.415 / 0.3175
 
+
+def _designed(module: float, teeth: int, kappa: float, pressure_deg: float,
+              **proportions: float) -> GearParams:
+    """A gear whose tooth `strainwave design` chose: the tooth in modules (d_s kept)."""
+    tooth = ToothProportions(root_distance=_ROOT_DISTANCE, pressure_angle=math.radians(
+        pressure_deg), **proportions).tooth(module)
+    return GearParams(tooth=tooth, flexspline_teeth=teeth, circular_spline_teeth=teeth + 2,
+                      wave_generator=WaveGeneratorParams(deformation_coefficient=kappa,
+                                                         law="ellipse"))
+
+
 #: `strainwave design --set gear.module=0.2 --set gear.flexspline_teeth=100
 #: --set gear.circular_spline_teeth=102 --keep-flank-offset` (384 teeth judged): normal
 #: backlash -0.073 to +0.080 um over 14 teeth in mesh, interference depth 0.17 um.
-SMALL_REDUCER = GearParams(
-    tooth=ToothProportions(
-        addendum=0.638351, whole_depth=1.505126, root_distance=_ROOT_DISTANCE,
-        convex_radius=1.969038, convex_shift=0.328742, convex_offset=1.386194,
-        concave_radius=2.139731, pressure_angle=math.radians(11.416),
-        tangent_length=0.196102).tooth(0.2),
-    flexspline_teeth=100,
-    circular_spline_teeth=102,
-    wave_generator=WaveGeneratorParams(deformation_coefficient=1.05767, law="ellipse"),
-)
+SMALL_REDUCER = _designed(0.2, 100, 1.05767, 11.416, addendum=0.638351,
+                          whole_depth=1.505126, convex_radius=1.969038, convex_shift=0.328742,
+                          convex_offset=1.386194, concave_radius=2.139731,
+                          tangent_length=0.196102)
 
 #: `strainwave design --set gear.module=0.5 --set gear.flexspline_teeth=200
 #: --set gear.circular_spline_teeth=202 --keep-flank-offset` (448 teeth judged): normal
 #: backlash -0.122 to +0.681 um over 27 teeth in mesh, interference depth 0.24 um.
-LARGE_REDUCER = GearParams(
-    tooth=ToothProportions(
-        addendum=0.59604, whole_depth=1.540043, root_distance=_ROOT_DISTANCE,
-        convex_radius=1.981621, convex_shift=0.39088, convex_offset=1.403356,
-        concave_radius=2.223645, pressure_angle=math.radians(10.077),
-        tangent_length=0.157714).tooth(0.5),
-    flexspline_teeth=200,
-    circular_spline_teeth=202,
-    wave_generator=WaveGeneratorParams(deformation_coefficient=1.00559, law="ellipse"),
-)
+LARGE_REDUCER = _designed(0.5, 200, 1.00559, 10.077, addendum=0.59604, whole_depth=1.540043,
+                          convex_radius=1.981621, convex_shift=0.39088,
+                          convex_offset=1.403356, concave_radius=2.223645,
+                          tangent_length=0.157714)
 
 #: Presets by name.
 PRESETS: dict[str, GearParams] = {"reference": REFERENCE_GEAR, "small-reducer": SMALL_REDUCER,

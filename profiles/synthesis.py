@@ -63,9 +63,9 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import minimize
 
+from .checks import Check
 from .conjugation_band import conjugation_threshold, with_coefficient
-from .design_figures import (SEARCH, VERIFY, Criterion, DesignCriteria, DesignFigures,
-                             assess, measure_design)
+from .design_figures import SEARCH, VERIFY, DesignCriteria, DesignFigures, assess, measure_design
 from .errors import DesignError
 from .params import GearParams, SolverParams
 from .presets import REFERENCE_GEAR
@@ -133,7 +133,7 @@ class SynthesisResult:
     allowance: float
     proportions: ToothProportions
     figures: DesignFigures
-    criteria: list[Criterion]
+    criteria: list[Check]
     objective: float
     evaluations: int
     restarts: int
@@ -429,7 +429,7 @@ def _nanometres(length: float) -> float:
     return math.ceil(round(length * 1e6, 6)) / 1e6
 
 
-def _failure(failed: list[Criterion]) -> str:
+def _failure(failed: list[Check]) -> str:
     first = failed[0]
     rule = ">=" if first.at_least else "<="
     return (f"{first.name}: {first.value:.4g} {first.unit} (needs {rule} {first.limit:.4g} "
