@@ -101,7 +101,7 @@ def synthesis_to_dict(result: SynthesisResult, design: Design | None,
     criterion with its value and limit, the figures, the search's effort."""
     f = result.figures
     both = tooth_in_both_units(result.gear)
-    return {
+    return _finite({
         "success": result.success,
         "message": result.message,
         "output": output,
@@ -126,7 +126,19 @@ def synthesis_to_dict(result: SynthesisResult, design: Design | None,
         "evaluations": result.evaluations,
         "restarts": result.restarts,
         "seconds": result.seconds,
-    }
+    })
+
+
+def _finite(data: Any) -> Any:
+    """``data`` with every non-finite number (a figure that could not be measured) as None,
+    so that the JSON is strict."""
+    if isinstance(data, dict):
+        return {k: _finite(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [_finite(v) for v in data]
+    if isinstance(data, float) and not math.isfinite(data):
+        return None
+    return data
 
 
 def failure_line(result: SynthesisResult) -> str:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 from .common import EXIT_CHECK_FAILED, EXIT_OK, InputError, add_design_arguments, read_design
@@ -49,15 +50,13 @@ class _SearchProgress:
     """A line on stderr every 10 to 50 teeth judged: how many, the best so far."""
 
     def __init__(self, total: int) -> None:
-        import time
-
         self.total, self.every = total, max(10, min(50, total // 10))
-        self.started, self.clock = time.perf_counter(), time
+        self.started = time.perf_counter()
 
     def __call__(self, done: int, best: float, figures) -> None:
         if done % self.every and done != self.total:
             return
-        seconds = self.clock.perf_counter() - self.started
+        seconds = time.perf_counter() - self.started
         state = "no tooth meets the criteria yet"
         if figures is not None and figures.complete:
             state = (f"best: backlash {figures.backlash_min_um:.3f} to "
@@ -92,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
           file=sys.stderr, flush=True)
     if not result.success:
         if args.json:
-            print(json.dumps(synthesis_to_dict(result, None, None), indent=1, allow_nan=True))
+            print(json.dumps(synthesis_to_dict(result, None, None), indent=1, allow_nan=False))
         print(f"strainwave: design: {failure_line(result)}", file=sys.stderr)
         return EXIT_CHECK_FAILED
     named = any(text.strip().startswith("name=") or text.strip().startswith("name =")
@@ -108,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"cannot write {str(args.output)!r}: {err.strerror or err}") from None
     if args.json:
         print(json.dumps(synthesis_to_dict(result, new, str(args.output)), indent=1,
-                         allow_nan=True))
+                         allow_nan=False))
     else:
         f = result.figures
         print(f"wrote {args.output}: deformation_coefficient "
