@@ -33,11 +33,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .analysis import FlankCurve, backlash, teeth_in_depth
+from .analysis import backlash, teeth_in_depth
 from .checks import Check
 from .envelope_boundary import envelope_boundary
 from .errors import DesignError
 from .fitting import CSFlank, fit_circle, sample_cs_flank, synthesize_cs_flank
+from .flank import FlankCurve
 from .params import GearParams, SolverParams
 from .solver import ConjugateResult, solve
 from .swept import UNDERCUT_TOLERANCE_MM, SweptBoundary, active_points, swept_boundary

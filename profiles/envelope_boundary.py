@@ -35,8 +35,9 @@ import math
 import numpy as np
 
 from .deformation import DeformationModel, to_cs_frame
+from .planar import polar_angle
 from .solver import ConjugateResult
-from .swept import SweptBoundary, polar_angle
+from .swept import SweptBoundary
 from .tooth import DCAProfile
 
 __all__ = ["envelope_boundary", "corner_paths"]
