@@ -101,13 +101,12 @@ def flank_conjugates(gear: GearParams, solver: SolverParams | None = None) -> bo
     solver = solver or SEARCH.solver
     if not all(two_roots_everywhere(gear, p, solver) for p in ("exact", "approximate")):
         return False
-    results = []
+    # One principle at a time, so that a coefficient above the band (the exact principle's
+    # convex arc without active points) costs one solve and fit, not two.
     for principle in ("exact", "approximate"):
         result = solve(gear, principle, "kinematic", solver)
         if not result.success:
             return False
-        results.append(result)
-    for result in results:
         try:
             synthesize_cs_flank(result, active_points(boundary_of(result, SEARCH)))
         except DesignError:
@@ -161,6 +160,8 @@ def conjugation_band(gear: GearParams, low: float = BAND_RANGE[0], high: float =
     ``low`` to ``high`` by ``step``; ``progress(done, total)`` after each coefficient.
 
     Coefficients that give an invalid gear (w0 over 10 % of r_m) count as not conjugating.
+    A scan without ``progress`` is kept (the last 16, by gear without its coefficient), so
+    that a process asks each gear once.
 
     Examples
     --------
@@ -168,6 +169,25 @@ def conjugation_band(gear: GearParams, low: float = BAND_RANGE[0], high: float =
     >>> conjugation_band(REFERENCE_GEAR, 0.99, 1.01, 0.005).runs
     ((0.995, 1.005),)
     """
+    if progress is not None:
+        return _scan(gear, low, high, step, solver, progress)
+    # The scan does not depend on the gear's own coefficient: keep it by the rest.
+    key = (*(getattr(gear, f.name) for f in dataclasses.fields(gear)
+             if f.name != "wave_generator"), gear.wave_generator.law,
+           float(low), float(high), float(step), solver)
+    if key not in _KEPT:
+        if len(_KEPT) >= 16:
+            del _KEPT[next(iter(_KEPT))]
+        _KEPT[key] = _scan(gear, low, high, step, solver, None)
+    return _KEPT[key]
+
+
+#: The last scans without progress, by gear (without its coefficient) and grid.
+_KEPT: dict[tuple, ConjugationBand] = {}
+
+
+def _scan(gear: GearParams, low: float, high: float, step: float,
+          solver: SolverParams | None, progress) -> ConjugationBand:
     started = time.perf_counter()
     grid = np.round(np.arange(low, high + step / 2, step), 10)
     good = np.zeros(grid.size, dtype=bool)

@@ -3,8 +3,8 @@
 Module 0.1 to 1.0 mm, z1 60 to 400 (z2 = z1 + 2), both wave-generator laws: the four corners
 of that range, the gear of the small-reducer preset and ten gears drawn with a fixed seed
 (module log-uniform, to 0.01 mm; z1 even).
-``DEFAULT_RUN`` names the two that the default test run designs and builds (the cheapest:
-few teeth, a search that meets the criteria early); tests/test_design_gears.py runs the rest
+``DEFAULT_RUN`` names the two that the default test run designs with a short search (a search
+that meets the criteria early); tests/test_design_gears.py designs and builds all of them
 under ``-m slow`` and tests/benchmarks/design_gear_table.py prints the README's table.
 """
 
@@ -30,7 +30,7 @@ GEARS: tuple[tuple[float, int, str], ...] = (
     (0.1, 60, "cosine"), (1.0, 60, "ellipse"), (0.1, 400, "ellipse"), (1.0, 400, "cosine"),
     (0.2, 100, "ellipse"), *_drawn(10))
 
-#: The two gears of the default run (indices into GEARS): m 0.2, z1 100, ellipse and
+#: The two gears the default run designs (indices into GEARS): m 0.2, z1 100, ellipse and
 #: m 0.79, z1 98, cosine (about 100 teeth; the search meets the criteria within 10 teeth).
 DEFAULT_RUN: tuple[int, ...] = (4, 10)
 

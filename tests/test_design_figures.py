@@ -37,6 +37,7 @@ def _failed(figures, criteria=DesignCriteria()):
     return {c.name for c in assess(figures, criteria) if not c.passed}
 
 
+@pytest.mark.slow
 def test_verify_figures_are_the_analysis_figures(verified, analysis):
     table = analysis.backlash["exact", "exact"]
     assert verified.complete

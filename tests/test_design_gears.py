@@ -2,10 +2,12 @@
 (tests/design_gear_set.py) the command writes a design file whose `strainwave build` exits 0
 with every check of report.json passing.
 
-Two gears run by default, cheaply (a search of at most 60 teeth, a build with 90 WG angles and
-the 3D check at the worst angle only); the others under ``-m slow`` with the commands'
-defaults (.ci/run runs them). Each gear is designed and built once per session (a
-module-scoped fixture), in this process, as `strainwave design` and `strainwave build` run.
+The design and build of every gear (the commands' defaults) run under ``-m slow``
+(.ci/run runs them): a build takes 15-100 s, past the default run's budget. The default run
+designs two of the gears with a short search (10 teeth judged; the search verifies its tooth
+with the build's sampling) and checks the written file, its gear, proportions and JSON.
+Each gear is designed (and built) once per session (a module-scoped fixture), in this
+process, as `strainwave design` and `strainwave build` run.
 """
 
 from __future__ import annotations
@@ -27,28 +29,28 @@ def _id(gear) -> str:
     return f"m{module:g}-z{teeth}-{law}"
 
 
-_PARAMS = [pytest.param(i, id=_id(g), marks=() if i in DEFAULT_RUN else pytest.mark.slow)
-           for i, g in enumerate(GEARS)]
+#: (index into GEARS, quick): the quick designs of the default run, the full runs (slow).
+QUICK = [pytest.param((i, True), id=_id(GEARS[i]) + "-quick") for i in DEFAULT_RUN]
+FULL = [pytest.param((i, False), id=_id(g), marks=pytest.mark.slow) for i, g in enumerate(GEARS)]
 
 
-@pytest.fixture(scope="module", params=_PARAMS)
-def built(request, tmp_path_factory):
-    index = request.param
-    cheap = index in DEFAULT_RUN
+@pytest.fixture(scope="module")
+def designed(request, tmp_path_factory):
+    """(gear, folder, design run, build run or None): a quick run designs only."""
+    index, quick = request.param
     folder = tmp_path_factory.mktemp(_id(GEARS[index]))
     design_file = folder / "designed.toml"
     design = run_cli("design", *overrides(GEARS[index]), "--json", "--output", design_file,
-                     *(["--evaluations", "60"] if cheap else []))
+                     *(["--evaluations", "10"] if quick else []))
     build = None
-    if design.returncode == 0:
-        build = run_cli("build", design_file, "--out", folder / "out",
-                        *(["--set", "check.angles=90", "--set", "check.volume_angles=0"]
-                          if cheap else []))
+    if design.returncode == 0 and not quick:
+        build = run_cli("build", design_file, "--out", folder / "out")
     return GEARS[index], folder, design, build
 
 
-def test_design_writes_a_file_that_builds_with_every_check_passing(built):
-    gear, folder, design, build = built
+@pytest.mark.parametrize("designed", FULL, indirect=True)
+def test_design_writes_a_file_that_builds_with_every_check_passing(designed):
+    gear, folder, design, build = designed
     assert design.returncode == 0, design.stderr[-2000:]
     assert build is not None and build.returncode == 0, build.stderr[-2000:]
     checks = json.loads((folder / "out" / "report.json").read_text())["checks"]
@@ -56,8 +58,9 @@ def test_design_writes_a_file_that_builds_with_every_check_passing(built):
     assert len(checks) >= 20 and failed == []
 
 
-def test_the_designed_file_keeps_the_gear_and_its_proportions(built):
-    (module, teeth, law), folder, design, _ = built
+@pytest.mark.parametrize("designed", QUICK + FULL, indirect=True)
+def test_the_designed_file_keeps_the_gear_and_its_proportions(designed):
+    (module, teeth, law), folder, design, _ = designed
     assert design.returncode == 0, design.stderr[-2000:]
     designed = load_design(folder / "designed.toml")
     gear = designed.gear
@@ -68,8 +71,9 @@ def test_the_designed_file_keeps_the_gear_and_its_proportions(built):
     assert 0.0 <= designed.circular_spline.flank_offset <= 0.005 * module
 
 
-def test_the_json_says_what_was_chosen_and_every_criterion(built):
-    (module, _, _), folder, design, _ = built
+@pytest.mark.parametrize("designed", QUICK + FULL, indirect=True)
+def test_the_json_says_what_was_chosen_and_every_criterion(designed):
+    (module, _, _), folder, design, _ = designed
     report = json.loads(design.stdout)
     designed = load_design(folder / "designed.toml")
     chosen = report["chosen"]

@@ -22,7 +22,8 @@ from cli_runner import run_cli
 DESIGNED = ("small-reducer", "large-reducer")
 
 
-@pytest.mark.parametrize("name", DESIGNED)
+@pytest.mark.parametrize("name", ["small-reducer",
+                                  pytest.param("large-reducer", marks=pytest.mark.slow)])
 def test_a_designed_preset_meets_every_criterion(name):
     figures = measure_design(PRESETS[name], VERIFY)
     failed = [c for c in assess(figures) if not c.passed]

@@ -35,6 +35,7 @@ def test_the_search_keeps_the_gear(reference_search):
     assert gear.tooth.root_distance == pytest.approx(REFERENCE_GEAR.tooth.root_distance)
 
 
+@pytest.mark.slow
 def test_the_result_meets_every_criterion_again(reference_search):
     """The verdict is the build's sampling, re-measured here from the gear alone."""
     result, _ = reference_search

@@ -57,7 +57,8 @@ def test_a_scaled_gear_has_the_same_conjugate_angles():
                 np.testing.assert_allclose(pb.points, pa.points * 0.5 / 0.3175, rtol=1e-11)
 
 
-@pytest.mark.parametrize("module", [0.2, 0.5, 1.0])
+@pytest.mark.parametrize("module", [pytest.param(0.2, marks=pytest.mark.slow), 0.5,
+                                    pytest.param(1.0, marks=pytest.mark.slow)])
 def test_the_scaled_reference_meets_every_criterion(module):
     """What `strainwave build --set gear.module=M` checks, measured without building (the
     builds are in test_the_scaled_reference_builds): the arcs' fit residual and so the
