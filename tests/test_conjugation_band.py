@@ -26,6 +26,16 @@ def test_the_reference_band():
     assert band.text() == "deformation_coefficient 0.995-1.005"
 
 
+def test_a_scan_is_kept_per_gear_without_its_coefficient():
+    """The refusal of a design scans its gear; the same gear at another coefficient is the
+    same scan (kept), another tooth count or grid is not."""
+    band = conjugation_band(REFERENCE_GEAR, 0.985, 1.015, 0.0025)
+    assert conjugation_band(with_coefficient(REFERENCE_GEAR, 0.98), 0.985, 1.015, 0.0025) is band
+    assert conjugation_band(REFERENCE_GEAR, 0.985, 1.015, 0.005) is not band
+    other = dataclasses.replace(REFERENCE_GEAR, flexspline_teeth=158, circular_spline_teeth=160)
+    assert conjugation_band(other, 0.985, 0.99, 0.005) is not band
+
+
 @pytest.mark.parametrize("kappa, conjugates", [(0.99, False), (1.0, True), (1.01, False)])
 def test_either_side_of_the_band(kappa, conjugates):
     """0.99: flank points without a conjugate position; 1.01: the CED-2 convex CTP wholly
