@@ -33,6 +33,14 @@ def design_file_problem(path: Path, force: bool, what: str = "") -> str | None:
     # lexists: a dangling symbolic link is an existing name too.
     if os.path.lexists(path) and not force:
         return f"{shown}: exists already; give --force to replace it"
+    # os.access says yes to root everywhere (and to /proc): create the temporary file the
+    # write will create, so that a folder that takes no file is refused before any work.
+    try:
+        handle, probe = tempfile.mkstemp(prefix=f".{path.name}.probe-", dir=folder)
+    except OSError as err:
+        return f"{shown}: cannot write into {str(folder)!r}: {err.strerror or err}"
+    os.close(handle)
+    os.unlink(probe)
     return None
 
 

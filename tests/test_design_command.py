@@ -65,6 +65,29 @@ def test_an_unwritable_folder_is_refused_before_the_search(tmp_path, monkeypatch
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_folder_that_takes_no_file_is_refused_before_the_search(tmp_path, monkeypatch):
+    """os.access says yes to root everywhere (/proc, a read-only mount): the probe file the
+    write would create is what decides. The control: the same folder taking files."""
+    import errno
+    import tempfile
+
+    from strainwave.export.design_file_output import design_file_problem
+
+    assert design_file_problem(tmp_path / "new.toml", False) is None
+    real_mkstemp = tempfile.mkstemp
+
+    def read_only(*args, dir=None, **kw):
+        if Path(dir) == tmp_path:
+            raise OSError(errno.EROFS, "Read-only file system")
+        return real_mkstemp(*args, dir=dir, **kw)
+
+    monkeypatch.setattr(tempfile, "mkstemp", read_only)
+    run = run_cli("design", "--output", str(tmp_path / "new.toml"))
+    _one_line(run, 2, f"cannot write into {str(tmp_path)!r}: Read-only file system")
+    assert "searching" not in run.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_no_tooth_found_exits_3_with_one_line_and_writes_nothing(tmp_path):
     """The paper's tooth on a 60-tooth gear has no conjugate CS flank; three teeth judged
     cannot find one."""
