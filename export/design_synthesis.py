@@ -20,7 +20,7 @@ from strainwave.profiles.design_figures import DesignCriteria
 from strainwave.profiles.synthesis import SynthesisOptions, SynthesisResult
 from strainwave.profiles.tooth_proportions import DEFAULT_PROPORTION_LIMITS
 
-from .design import Design, design_to_mapping, tooth_in_both_units
+from .design import Design, design_to_mapping, design_units, tooth_in_both_units
 
 __all__ = ["synthesis_options", "designed", "design_file_header", "synthesis_to_dict",
            "failure_line", "band_hint"]
@@ -52,7 +52,7 @@ def designed(design: Design, result: SynthesisResult, name: str) -> Design:
 
 def _limits_text() -> str:
     p = DEFAULT_PROPORTION_LIMITS
-    return (f"whole depth {p.whole_depth[0]:g}-{p.whole_depth[1]:g} m, addendum "
+    return (f"(m = modules) whole depth {p.whole_depth[0]:g}-{p.whole_depth[1]:g} m, addendum "
             f"{p.addendum[0]:g}-{p.addendum[1]:g} m ({p.addendum_share[0]:g}-"
             f"{p.addendum_share[1]:g} of the depth), thickness ratio {p.thickness_ratio[0]:g}-"
             f"{p.thickness_ratio[1]:g}, radii {p.convex_radius[0]:g}-{p.convex_radius[1]:g} m, "
@@ -86,7 +86,7 @@ def design_file_header(result: SynthesisResult, source: str) -> str:
         f"# Tooth in modules: h {p.whole_depth:.4f}, h_a {p.addendum:.4f}, rho_a "
         f"{p.convex_radius:.4f}, rho_f {p.concave_radius:.4f}, h_l {p.tangent_length:.4f}, "
         f"delta_L {math.degrees(p.pressure_angle):.3f} deg,",
-        f"# thickness ratio {tooth.thickness_ratio:.3f}, tip {tooth.tip_width:.3f} m.",
+        f"# thickness ratio {tooth.thickness_ratio:.3f}, tip {tooth.tip_width:.3f} modules.",
         *textwrap.wrap("Accepted proportions: " + _limits_text() + ".", 88,
                        initial_indent="# ", subsequent_indent="# "),
         "# Lengths in mm, angles in degrees (keys ending in _deg). Commented-out keys are open:",
@@ -106,11 +106,16 @@ def synthesis_to_dict(result: SynthesisResult, design: Design | None,
         "message": result.message,
         "output": output,
         "design": design_to_mapping(design) if design is not None else None,
+        "design_units": (design_units(design_to_mapping(design)) if design is not None
+                         else None),
         "chosen": {"tooth_mm": both["mm"], "tooth_modules": both["modules"],
                    "pressure_angle_deg": math.degrees(result.gear.tooth.pressure_angle),
                    "deformation_coefficient": result.gear.wave_generator.deformation_coefficient,
                    "flank_offset_mm": result.flank_offset,
                    "backlash_allowance_mm": result.allowance},
+        "units": {"tooth_modules": "module", "proportions": "module (lengths; "
+                  "addendum_share and thickness_ratio are ratios)", "objective": "um",
+                  "seconds": "s"},
         "objective": result.objective,
         "objective_rule": "largest backlash (um, scaled to m 0.3175) + half the negative "
                           "smallest - 0.05 per tooth in mesh (scaled to z1 160); smaller wins",

@@ -84,6 +84,11 @@ def test_the_json_says_what_was_chosen_and_every_criterion(designed):
     assert chosen["flank_offset_mm"] == designed.circular_spline.flank_offset
     assert math.isfinite(report["objective"])
     assert report["criteria"] and all(c["passed"] for c in report["criteria"])
+    assert all(c["unit"] for c in report["criteria"])
+    # Every number with its unit: the design's as its file gives them (tooth in modules).
+    units = report["design_units"]
+    assert units["tooth"]["addendum"] == "module" and units["gear"]["module"] == "mm"
+    assert units["check"]["tolerance"] == "mm" and report["units"]["objective"] == "um"
     # The header of the file says what was optimised and the figures reached.
     text = (folder / "designed.toml").read_text()
     figures = report["figures"]
