@@ -94,3 +94,17 @@ def test_the_json_says_what_was_chosen_and_every_criterion(designed):
     figures = report["figures"]
     assert f"over {figures['teeth_in_mesh']} teeth in mesh" in text
     assert f"{figures['backlash_max_um']:.3f} um" in text
+
+
+@pytest.mark.parametrize("designed", [q for q in QUICK if GEARS[q.values[0][0]][0] == 0.79],
+                         indirect=True)
+def test_keep_flank_offset_keeps_the_designs_offset(designed, tmp_path):
+    """--keep-flank-offset: the CS flank offset stays as the design gives it (0). The
+    control: the same gear's search without it adds a backlash allowance (0.07 um for
+    m 0.79, z1 98 on a 10-tooth search)."""
+    gear, _, design, _ = designed
+    assert json.loads(design.stdout)["chosen"]["backlash_allowance_mm"] > 0.0
+    run = run_cli("design", *overrides(gear), "--evaluations", "10", "--keep-flank-offset",
+                  "--output", tmp_path / "kept.toml")
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert load_design(tmp_path / "kept.toml").circular_spline.flank_offset == 0.0
