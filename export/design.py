@@ -200,6 +200,9 @@ def design_from_mapping(data: dict[str, Any], base: Design | None = None) -> Des
                 else merged["tooth"]["unit"])
         if unit != merged["tooth"]["unit"]:
             _convert_tooth(merged["tooth"], base.gear.module, unit)
+            if unit == "mm":    # the base's own lengths, not its module values times m
+                merged["tooth"].update({name: value for name, value in kept_mm.items()
+                                        if name in merged["tooth"]})
     for key, value in data.items():
         if key == "name":
             merged["name"] = check_name(value)

@@ -11,13 +11,15 @@ from cli_runner import run_cli
 
 __all__ = ["GRID", "sweep_into", "without_seconds"]
 
-#: 12 designs of the reference tooth at 300 profile samples (a quarter of the default), 3 of
+#: 12 designs of the reference tooth (in mm, as the paper gives it: the preset's tooth in
+#: modules would scale with gear.module) at 300 profile samples (a quarter of the default), 3 of
 #: them ok; refused: 2 by the solver (deformation coefficient 0.95: no dual conjugation), 1 by
 #: the flank fit (module 0.3175 mm at 1.01: the CED-2 convex piece is empty) and 6 by the
 #: design loader (z2 - z1 odd).
 GRID = """
 stages = ["solve", "analyze"]
 [fixed]
+"tooth.unit" = "mm"
 "solver.profile_samples" = 300
 "solver.angle_grid_points" = 361
 [grid]

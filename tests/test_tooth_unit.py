@@ -68,6 +68,17 @@ def test_the_scaled_reference_meets_every_criterion(module):
     assert figures.teeth_in_mesh == 21
 
 
+def test_a_preset_turned_to_mm_is_the_papers_tooth_and_keeps_it():
+    """tooth.unit = "mm" on the reference preset: its own mm lengths bit for bit (not their
+    module values times m), which a new module then leaves as they are. The control: without
+    it the module scales the tooth."""
+    in_mm = load_design(overrides=["tooth.unit=mm"])
+    assert in_mm.gear == REFERENCE_GEAR and in_mm.tooth_unit == "mm"
+    other = load_design(overrides=["tooth.unit=mm", "gear.module=0.3"]).gear.tooth
+    assert other.addendum == 0.19 and other.convex_radius == 0.6
+    assert load_design(overrides=["gear.module=0.3"]).gear.tooth.addendum != 0.19
+
+
 def test_a_file_with_tooth_lengths_is_in_mm(tmp_path):
     path = tmp_path / "mm.toml"
     path.write_text("[gear]\nmodule = 0.5\n[tooth]\naddendum = 0.3\n", encoding="utf-8")
