@@ -26,6 +26,8 @@ from pathlib import Path
 
 GRID = """
 stages = ["solve", "analyze"]
+[fixed]
+"tooth.unit" = "mm"
 [grid]
 "gear.module" = [0.29, 0.295, 0.3, 0.305, 0.31, 0.3175, 0.32, 0.325]
 "tooth.pressure_angle_deg" = [11.6, 11.7, 11.8, 11.9, 12.0, 12.1, 12.2, 12.3]
