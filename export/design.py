@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any, Callable, ClassVar
 
 from strainwave.cad.params import (CheckParams, CircularSplineParams, ExportParams,
-                                   FlexsplineParams)
+                                   FlexsplineParams, VerifyParams)
 from strainwave.profiles import (PRESETS, DCAParams, DesignError, GearParams,
                                  ParameterError, SolverParams, WaveGeneratorParams)
 from strainwave.profiles.keys import KEYS, SECTIONS, check_fields, keys_of, toml_message
@@ -62,6 +62,7 @@ class Design:
     circular_spline: CircularSplineParams = CircularSplineParams()
     check: CheckParams = CheckParams()
     export: ExportParams = ExportParams()
+    verify: VerifyParams = VerifyParams()
     tooth_unit: str = "mm"
 
     def __post_init__(self) -> None:
@@ -71,7 +72,7 @@ class Design:
 #: The sections that are one ``*Params`` of :class:`Design` each, by attribute.
 _PARTS: dict[str, type] = {"solver": SolverParams, "flexspline": FlexsplineParams,
                            "circular_spline": CircularSplineParams, "check": CheckParams,
-                           "export": ExportParams}
+                           "export": ExportParams, "verify": VerifyParams}
 #: Where each key owner (``KEY_OWNER``) sits in a Design.
 _OWNERS: dict[str, Callable[[Design], Any]] = {
     "design": lambda d: d, "gear": lambda d: d.gear, "tooth": lambda d: d.gear.tooth,

@@ -27,10 +27,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from .progress import Progress
 from .report import Check
+from .staging import interrupts_held
 
 __all__ = ["BuildResult", "PreparedBuild", "prepare_build", "build_design", "FILE_DESCRIPTIONS"]
 
@@ -153,7 +152,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
 
     from . import build_jobs
     from .design import design_to_mapping, design_units, tooth_in_both_units
-    from .interference_files import check_to_dict
+    from .interference_files import check_to_dict, interference_verdict
     from .workers import worker_pool
 
     folder = Path(folder)
@@ -171,7 +170,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
         # The sweep first: the assembly waits for its worst angle.
         sweep_job = pool.submit(build_jobs.sweep_job, layout, settings, folder)
         analysis_job = pool.submit(build_jobs.analysis_job, design, prepared.fits, folder)
-        with progress.stage("loading the CAD kernel"):
+        with progress.stage("loading the CAD kernel"), interrupts_held():
             from strainwave.cad.meshing import mesh_part
             from strainwave.cad.solids import DriveParts, build_circular_spline, build_flexspline
 
@@ -232,12 +231,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
         checks.append(Check(f"{part.name}: STL volume against the B-rep",
                             abs(mesh["volume_mm3"] / volume - 1.0), 1e-3, "ratio",
                             detail="facets inside the arcs by at most the chordal tolerance"))
-    depth_um = max(0.0, -float(np.min(check.sweep.min_clearance)) * 1e3)
-    checks.append(Check(f"interference: deepest FS/CS overlap over one WG turn "
-                        f"({check.principle} deformation, {len(check.sweep.angles)} angles)",
-                        depth_um, check.tolerance * 1e3, "um",
-                        detail="smallest signed clearance of all tooth pairs; deeper than "
-                               "the tolerance is interference"))
+    checks.append(interference_verdict(check))
     checks = analysis.analysis_checks + checks
     files = sorted(p.name for p in folder.iterdir()) + ["report.json", "report.html",
                                                          "build.log"]

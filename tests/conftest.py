@@ -1,7 +1,7 @@
-"""Shared fixtures of the math-layer tests (strainwave.profiles).
+"""The session's shared fixtures: what is computed once and read by many tests.
 
-The conjugate solutions of the reference gear are computed once per session: four
-(principle, method) combinations, each well under a second.
+The conjugate solutions of the reference gear (four (principle, method) combinations, each
+well under a second), its meshing analysis, and one `strainwave build` of it.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import pytest
 
 from strainwave.profiles import (REFERENCE_GEAR, DCAProfile, WaveGeneratorParams,
                                  deformation_model, solve)
+from strainwave.profiles.analysis import analyze
 
 _PRINCIPLES = ("exact", "approximate")
 _METHODS = ("kinematic", "envelope")
@@ -42,6 +43,13 @@ def models():
 
 
 @pytest.fixture(scope="session")
+def reference_analysis():
+    """The meshing analysis of the reference gear (strainwave.profiles.analysis.analyze), once
+    per session: its fits are the CS flanks the parts are built with."""
+    return analyze(REFERENCE_GEAR)
+
+
+@pytest.fixture(scope="session")
 def reference_build(tmp_path_factory):
     """`strainwave build` of the reference gear, run once per session as a user runs it (a
     subprocess): (output folder, picture path, completed process, seconds)."""
@@ -52,8 +60,10 @@ def reference_build(tmp_path_factory):
     root = tmp_path_factory.mktemp("reference-build")
     out, picture = root / "out" / "reference", root / "pictures" / "parts.png"
     started = time.perf_counter()
+    # --junit beside the output folder: tests/test_verify.py validates it.
     done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--out",
-                           str(out), "--picture", str(picture)], capture_output=True,
+                           str(out), "--picture", str(picture), "--junit",
+                           str(out.parent / "build-junit.xml")], capture_output=True,
                           text=True, timeout=600)
     seconds = time.perf_counter() - started
     assert done.returncode == 0, done.stderr[-3000:]

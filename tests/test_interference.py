@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from cli_runner import run_cli
 
 from strainwave.cad.clearance import check_angle, sweep_2d
 from strainwave.cad.flank import circular_spline_flank
@@ -16,7 +17,6 @@ from strainwave.cad.sections import (cs_local_geometry, cs_ring_section, deforme
                                      fs_tooth_outline)
 from strainwave.cad.params import CircularSplineParams, FlexsplineParams
 from strainwave.profiles import REFERENCE_GEAR
-from strainwave.profiles.analysis import analyze
 
 TOLERANCE = 5e-4            # the default interference tolerance, 0.5 um
 GEAR = REFERENCE_GEAR
@@ -24,8 +24,8 @@ ANGLES = np.radians(np.arange(0.0, 360.0, 4.0))      # 90 of the 720 default ang
 
 
 @pytest.fixture(scope="module")
-def setup():
-    analysis = analyze(GEAR)
+def setup(reference_analysis):
+    analysis = reference_analysis
     fs_dims = FlexsplineParams().resolve(GEAR)
     cs_dims = CircularSplineParams().resolve(GEAR, fs_dims)
     fs = fs_tooth_outline(GEAR)
@@ -280,11 +280,8 @@ def test_fs_band_mesh_keeps_its_volume_when_deformed(parts, setup):
 
 
 def _check_cli(*args: str, cwd=None):
-    import subprocess
-    import sys
-
-    return subprocess.run([sys.executable, "-m", "strainwave.export.cli", "check", *args],
-                          capture_output=True, text=True, timeout=600, cwd=cwd)
+    """``strainwave check ARGS`` in-process (tests/cli_runner.py)."""
+    return run_cli("check", *args, cwd=cwd)
 
 
 def test_check_cli_json_contract_and_out_files(tmp_path):
@@ -294,9 +291,15 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
     import json
     import re
 
+    from junit_schema import validate_junit
+
     out = tmp_path / "deep" / "check"
-    done = _check_cli("--json", "--out", str(out), cwd=tmp_path)
+    done = _check_cli("--json", "--out", str(out), "--junit", str(out / "check.xml"),
+                      cwd=tmp_path)
     assert done.returncode == 0, done.stderr
+    junit = validate_junit(out / "check.xml")
+    assert junit.failures == [] and len(junit.passes) == 1
+    (out / "check.xml").unlink()
     d = json.loads(done.stdout)
     assert d["tolerance_um"] == 0.5 and d["interference"] is False
     assert len(d["angles_deg"]) == len(d["overlap_area_mm2"]) == len(d["min_clearance_um"]) == 720
@@ -334,13 +337,20 @@ def test_check_cli_json_contract_and_out_files(tmp_path):
                                                                "flexspline_deformed"]
 
 
-def test_check_cli_thicker_cs_interferes():
+def test_check_cli_thicker_cs_interferes(tmp_path):
     import json
 
-    done = _check_cli("--json", "--angles", "12", "--set", "circular_spline.flank_offset=-0.005")
-    assert done.returncode == 0, done.stderr
+    from junit_schema import validate_junit
+
+    junit = tmp_path / "check.xml"
+    done = _check_cli("--json", "--angles", "12", "--set", "circular_spline.flank_offset=-0.005",
+                      "--junit", str(junit))
+    assert done.returncode == 3, done.stderr            # completed, a check failed
     d = json.loads(done.stdout)
     assert d["interference"] is True
+    result = validate_junit(junit)
+    assert result.passes == [] and len(result.failures) == 1
+    assert "FS tooth" in junit.read_text() and "CS tooth" in junit.read_text()
     assert all(c < -4.0 for c in d["min_clearance_um"])
     assert d["worst"]["overlap_volume_mm3"] == pytest.approx(d["worst"]["overlap_area_mm2"]
                                                              * d["face_width_mm"], rel=0.02)
