@@ -162,7 +162,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
     from strainwave.cad.check import CheckSettings, InterferenceReport
 
     from . import build_jobs
-    from .design import design_to_mapping, design_units
+    from .design import design_to_mapping, design_units, tooth_in_both_units
     from .interference_files import check_to_dict, interference_verdict
     from .workers import worker_pool
 
@@ -268,6 +268,7 @@ def build_design(prepared: PreparedBuild, folder: Path, progress: Progress) -> B
     report = _drop_seconds({
         "design": design_to_mapping(design),
         "design_units": design_units(design_to_mapping(design)),
+        "tooth": tooth_in_both_units(design.gear),
         "units": {"length": "mm", "angle": "deg", "clearance": "um", "area": "mm^2",
                   "volume": "mm^3"},
         "solve": analysis.solutions,

@@ -10,46 +10,17 @@ from __future__ import annotations
 import base64
 import html
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
 
+from strainwave.profiles.checks import Check
 from strainwave.profiles.keys import KEYS
 
 from .design import design_units
 
 __all__ = ["Check", "analysis_checks", "analysis_report", "render_html"]
-
-
-@dataclass(frozen=True)
-class Check:
-    """One verified figure: ``value`` against ``limit`` (``value <= limit`` unless
-    ``at_least`` (>=) or ``exact`` (==)), in ``unit``."""
-
-    name: str
-    value: float
-    limit: float
-    unit: str
-    at_least: bool = False
-    detail: str = ""
-    exact: bool = False
-
-    @property
-    def rule(self) -> str:
-        return "==" if self.exact else ">=" if self.at_least else "<="
-
-    @property
-    def passed(self) -> bool:
-        if self.exact:
-            return self.value == self.limit
-        return self.value >= self.limit if self.at_least else self.value <= self.limit
-
-    def as_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "value": float(self.value),
-                "tolerance": float(self.limit), "unit": self.unit,
-                "rule": self.rule, "passed": bool(self.passed), "detail": self.detail}
 
 
 def analysis_checks(analysis) -> list[Check]:
@@ -254,14 +225,22 @@ def render_html(report: dict[str, Any], images: list[tuple[Path, str]],
                           c["passed"], c["detail"]] for c in checks]))
     parts.append("<h2>Design</h2>")
     design_rows = []
+    units = report.get("design_units", {})
     for section, values in report.get("design", {}).items():
         if isinstance(values, dict):
             for name, value in values.items():
                 key = KEYS.get(f"{section}.{name}")
-                design_rows.append([f"{section}.{name}", value, key.unit if key else ""])
+                unit = units.get(section, {}).get(name, key.unit if key else "")
+                design_rows.append([f"{section}.{name}", value, unit])
         else:
             design_rows.append([section, values, ""])
     parts.append(_table(["key", "value", "unit"], design_rows))
+    tooth = report.get("tooth")
+    if tooth:
+        parts.append("<h2>Tooth in mm and in modules</h2>")
+        parts.append(_table(["tooth length", "mm", "modules"],
+                            [[name, value, tooth["modules"][name]]
+                             for name, value in tooth["mm"].items()]))
     for principle, sol in report.get("solve", {}).items():
         parts.append(f"<h2>Conjugate existent domains: {html.escape(principle)} principle</h2>")
         rows = [[d["name"], s["segment"], *(s["s_mm"] or [None, None]),

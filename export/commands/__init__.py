@@ -8,4 +8,4 @@ kernel.
 
 #: Sub-command modules, in the order ``strainwave --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = ("init", "solve", "analyze", "build", "check", "verify",
-                                     "sweep", "presets")
+                                     "design", "sweep", "presets")
