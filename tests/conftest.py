@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import pickle
+from collections import OrderedDict
 
 import pytest
 import strainwave.cad.solids as _solids
@@ -26,14 +27,20 @@ from strainwave.profiles.analysis import analyze
 
 
 
-def _memoised(builder):
-    built = {}
+def _memoised(builder, keep: int = 4):
+    """``builder`` with its last ``keep`` results kept (the slow selection builds a dozen
+    other gears in-process: their solids are not kept for the whole session)."""
+    built: OrderedDict[bytes, object] = OrderedDict()
 
     @functools.wraps(builder)
     def build(*args, **kwargs):
         key = pickle.dumps((args, sorted(kwargs.items())))
-        if key not in built:
+        if key in built:
+            built.move_to_end(key)
+        else:
             built[key] = builder(*args, **kwargs)
+            if len(built) > keep:
+                built.popitem(last=False)
         return built[key]
 
     return build
