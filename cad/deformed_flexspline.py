@@ -38,10 +38,12 @@ from .solids import planar_face, segments_wire
 __all__ = ["placed_teeth", "deformed_flexspline_segments", "deformed_flexspline_solid",
            "repeats_by_turning"]
 
-#: Largest distance (mm) between the rigid placements of two neighbouring teeth; a larger one
-#: means the placement is broken. (The approximate model's tangential displacement does not
-#: close at the minor axis: its two lobes leave 12.7 um between the teeth there.)
-_MAX_JOINT_GAP = 0.05
+#: Largest distance between the rigid placements of two neighbouring teeth, in modules; a
+#: larger one means the placement is broken (a tooth pitch is pi modules). The approximate
+#: model's tangential displacement does not close at the minor axis: its two lobes leave 0.04
+#: modules between the teeth there for the reference gear (12.7 um), 0.072 for a designed
+#: m = 0.79 mm, z1 = 98 gear (56.7 um, past the former fixed 50 um limit).
+_MAX_JOINT_GAP_MODULES = 0.25
 #: Shortest joining line (mm): a shorter gap is closed at the crossing of the two circles
 #: (the area moves by about the gap squared, far below 1e-9 of the section).
 _MIN_JOINT_LINE = 1e-5
@@ -121,7 +123,7 @@ def deformed_flexspline_segments(model: DeformationModel, theta: float) -> tuple
     Raises
     ------
     DesignError
-        When two neighbouring teeth are placed more than 50 um apart (a broken placement)
+        When two neighbouring teeth are placed more than 0.25 modules apart (a broken placement)
         or their arcs do not cross.
 
     Examples
@@ -132,15 +134,16 @@ def deformed_flexspline_segments(model: DeformationModel, theta: float) -> tuple
     (True, True)
     """
     z1 = model.gear.flexspline_teeth
+    largest_gap = _MAX_JOINT_GAP_MODULES * model.gear.module
     teeth = placed_teeth(model, theta)
     joints = []
     for j in range(z1):
         root, flank = teeth[j][-1], teeth[(j + 1) % z1][0]
         gap = float(np.hypot(*(flank.start - root.end)))
-        if gap > _MAX_JOINT_GAP or not (isinstance(root, Arc) and isinstance(flank, Arc)):
+        if gap > largest_gap or not (isinstance(root, Arc) and isinstance(flank, Arc)):
             raise DesignError(f"the deformed FS section: teeth {j} and {(j + 1) % z1} are "
                               f"placed {gap * 1e3:.3f} um apart, more than "
-                              f"{_MAX_JOINT_GAP * 1e3:g} um")
+                              f"{_MAX_JOINT_GAP_MODULES:g} modules ({largest_gap * 1e3:g} um)")
         joints.append(_joined(root, flank))
     loop: list[Segment] = []
     for j in range(z1):

@@ -16,6 +16,7 @@ import re
 import shutil
 import signal
 import tempfile
+import threading
 from contextlib import contextmanager
 from pathlib import Path
 from typing import BinaryIO, Iterator
@@ -106,8 +107,12 @@ def interrupts_held() -> Iterator[None]:
 
     The handlers are swapped rather than the signals masked: a mask is per thread, and a
     process with other threads (a process pool's) has the signal run in one of them, and its
-    Python handler then raises in the main thread all the same. Main thread only.
+    Python handler then raises in the main thread all the same. Off the main thread (a build
+    on a Dask worker's thread) Python runs no signal handler there, so nothing is held.
     """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     received: list[int] = []
     previous = {number: signal.signal(number, lambda got, _frame: received.append(got))
                 for number in (signal.SIGINT, signal.SIGTERM)}

@@ -197,6 +197,24 @@ def test_an_interrupt_while_the_cad_kernel_loads_waits_for_the_block_end():
     assert arrived == ["block ran to its end"]
 
 
+def test_interrupts_held_off_the_main_thread_is_a_plain_block():
+    """A build on a Dask worker's thread: signal.signal would raise ValueError there."""
+    import threading
+
+    from strainwave.export.staging import interrupts_held
+
+    ran = []
+
+    def block():
+        with interrupts_held():
+            ran.append(threading.current_thread().name)
+
+    worker = threading.Thread(target=block, name="worker")
+    worker.start()
+    worker.join()
+    assert ran == ["worker"]
+
+
 def test_stale_staging_of_a_live_process_is_kept(tmp_path):
     from strainwave.export.staging import remove_stale_staging
 

@@ -268,6 +268,7 @@ stages = ["build"]
                 folder.mkdir()
                 _, out, _ = sweep_into(folder, text, "--scheduler", cluster.scheduler_address)
         rows[daemon] = _rows(out / "results.csv")[0]
-    assert rows[False]["status"] == "ok" and rows[False]["folder"] == "designs/00001"
+    assert rows[False]["status"] == "ok" and rows[False]["folder"] == "designs/00001", \
+        rows[False]["reason"]
     assert rows[True]["status"] == "failed"
     assert "DASK_DISTRIBUTED__WORKER__DAEMON=False" in rows[True]["reason"]

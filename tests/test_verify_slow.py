@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -185,10 +186,19 @@ def test_a_flexspline_with_159_teeth(good_steps, reference):
 def test_a_flexspline_of_another_design(tmp_path, reference):
     checks, _ = checks_of("flexspline", write_other_flexspline(tmp_path / "flexspline.step"),
                           reference[2])
-    # m 0.32 instead of 0.3175: the pitch radius is 0.2 mm larger, the tooth the same.
+    # m 0.32 instead of 0.3175: the pitch radius is 0.2 mm larger, and the reference tooth,
+    # given in modules, scales with the module: the tip circle is 201.5 um larger.
+    from strainwave.cad.params import flexspline_tip_radius
+    from strainwave.export.design import load_design
+    from strainwave.profiles import REFERENCE_GEAR
+
+    other = load_design(overrides=["gear.module=0.32"]).gear
+    larger_um = (flexspline_tip_radius(other) - flexspline_tip_radius(REFERENCE_GEAR)) * 1e3
+    assert larger_um == pytest.approx(201.5, abs=0.1)
     tip = checks["tip radius of every tooth"]
-    assert not tip.passed and tip.value == pytest.approx(200.0, abs=2.0)
-    assert "+199." in tip.detail or "+200." in tip.detail
+    assert not tip.passed and tip.value == pytest.approx(larger_um, abs=0.5)
+    said = re.search(r"\(([+-][0-9.]+) um\)", tip.detail)
+    assert said and float(said[1]) == pytest.approx(larger_um, abs=0.5), tip.detail
     assert not checks["root radius of every tooth"].passed
     assert not checks["flank of every tooth against the DCA profile"].passed
     assert not checks["face width of every tooth"].passed      # 0.16 d, d = 51.2 mm
