@@ -3,9 +3,9 @@
 Module 0.1 to 1.0 mm, z1 60 to 400 (z2 = z1 + 2), both wave-generator laws: the four corners
 of that range, the gear of the small-reducer preset and ten gears drawn with a fixed seed
 (module log-uniform, to 0.01 mm; z1 even).
-``DEFAULT_RUN`` names the two that the default test run designs with a short search (one
-that meets the criteria early) and builds; tests/test_design_gears.py designs and builds all
-of them under ``-m slow`` and tests/benchmarks/design_gear_table.py prints the README's table.
+``DEFAULT_RUN`` names the two that the default test run designs with a short search (a search
+that meets the criteria early); tests/test_design_gears.py designs and builds all of them
+under ``-m slow`` and tests/benchmarks/design_gear_table.py prints the README's table.
 """
 
 from __future__ import annotations

@@ -3,10 +3,9 @@
 with every check of report.json passing.
 
 The design and build of every gear (the commands' defaults) run under ``-m slow``
-(.ci/run runs them): a build takes 15-100 s. The default run designs two of the gears with a
-short search (10 teeth judged; the search verifies its tooth with the build's sampling),
-builds them as `strainwave build` does (18 and 33 s measured under load) and checks the
-written file, its gear, proportions and JSON.
+(.ci/run runs them): a build takes 15-100 s, past the default run's budget. The default run
+designs two of the gears with a short search (10 teeth judged; the search verifies its tooth
+with the build's sampling) and checks the written file, its gear, proportions and JSON.
 Each gear is designed (and built) once per session (a module-scoped fixture), in this
 process, as `strainwave design` and `strainwave build` run.
 """
@@ -37,19 +36,19 @@ FULL = [pytest.param((i, False), id=_id(g), marks=pytest.mark.slow) for i, g in 
 
 @pytest.fixture(scope="module")
 def designed(request, tmp_path_factory):
-    """(gear, folder, design run, build run or None when the design failed)."""
+    """(gear, folder, design run, build run or None): a quick run designs only."""
     index, quick = request.param
     folder = tmp_path_factory.mktemp(_id(GEARS[index]))
     design_file = folder / "designed.toml"
     design = run_cli("design", *overrides(GEARS[index]), "--json", "--output", design_file,
                      *(["--evaluations", "10"] if quick else []))
     build = None
-    if design.returncode == 0:
+    if design.returncode == 0 and not quick:
         build = run_cli("build", design_file, "--out", folder / "out")
     return GEARS[index], folder, design, build
 
 
-@pytest.mark.parametrize("designed", QUICK + FULL, indirect=True)
+@pytest.mark.parametrize("designed", FULL, indirect=True)
 def test_design_writes_a_file_that_builds_with_every_check_passing(designed):
     gear, folder, design, build = designed
     assert design.returncode == 0, design.stderr[-2000:]
