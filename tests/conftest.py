@@ -1,7 +1,8 @@
 """The session's shared fixtures: what is computed once and read by many tests.
 
 The conjugate solutions of the reference gear (four (principle, method) combinations, each
-well under a second), its meshing analysis, and one `strainwave build` of it.
+well under a second), its meshing analysis, and one `strainwave build` of it (one for all
+the xdist workers of a run, as the FreeCAD session: tests/worker_share.py).
 
 The two solid builders of strainwave.cad.solids are memoised for the session (before any test
 module imports them): they are pure (frozen parameters and a layout in, a new solid out), and
@@ -25,6 +26,7 @@ from strainwave.profiles import (REFERENCE_GEAR, DCAProfile, WaveGeneratorParams
                                  deformation_model, solve)
 from strainwave.profiles.analysis import analyze
 
+from worker_share import made_once
 
 
 def _memoised(builder, keep: int = 4):
@@ -86,23 +88,29 @@ def reference_analysis():
 
 @pytest.fixture(scope="session")
 def reference_build(tmp_path_factory):
-    """`strainwave build` of the reference gear, run once per session as a user runs it (a
-    subprocess): (output folder, picture path, completed process, seconds)."""
+    """`strainwave build` of the reference gear, run once per run (for every xdist worker:
+    tests/worker_share.py) as a user runs it (a subprocess): (output folder, picture path,
+    completed process, seconds)."""
     import subprocess
     import sys
     import time
 
-    root = tmp_path_factory.mktemp("reference-build")
-    out, picture = root / "out" / "reference", root / "pictures" / "parts.png"
-    started = time.perf_counter()
-    # --junit beside the output folder: tests/test_verify.py validates it.
-    done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--out",
-                           str(out), "--picture", str(picture), "--junit",
-                           str(out.parent / "build-junit.xml")], capture_output=True,
-                          text=True, timeout=600)
-    seconds = time.perf_counter() - started
-    assert done.returncode == 0, done.stderr[-3000:]
-    return out, picture, done, seconds
+    def build(root):
+        out = root / "out" / "reference"
+        started = time.perf_counter()
+        # --junit beside the output folder: tests/test_verify.py validates it.
+        done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--out",
+                               str(out), "--picture", str(root / "pictures" / "parts.png"),
+                               "--junit", str(out.parent / "build-junit.xml")],
+                              capture_output=True, text=True, timeout=600)
+        seconds = time.perf_counter() - started
+        assert done.returncode == 0, done.stderr[-3000:]
+        return {"args": done.args, "stdout": done.stdout, "stderr": done.stderr,
+                "seconds": seconds}
+
+    root, made = made_once(tmp_path_factory, "reference-build", build)
+    done = subprocess.CompletedProcess(made["args"], 0, made["stdout"], made["stderr"])
+    return root / "out" / "reference", root / "pictures" / "parts.png", done, made["seconds"]
 
 
 @pytest.fixture(scope="session")
@@ -135,11 +143,14 @@ def interfering_assembly(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
-    """ONE FreeCAD GUI session (tests/freecad_gui.py) over the files FreeCAD users open with
-    the default preferences: the reference build's assembly.FCStd and both BREP files, and
-    the interfering assembly.FCStd, with screenshots. {task name: the script's result}; fails,
-    not skips, without FreeCAD in CI. (The STEP imports are the slow selection's.)"""
+def freecad_session(reference_build, request, tmp_path_factory):
+    """ONE FreeCAD GUI session (tests/freecad_gui.py) per run (for every xdist worker:
+    tests/worker_share.py) over the files FreeCAD users open with the default preferences:
+    the reference build's assembly.FCStd and both BREP files, and the interfering
+    assembly.FCStd, with screenshots. {task name: the script's result}; the "interfering"
+    result also holds "written_overlaps", the red solids written into that document (so a
+    worker that reads the session needs no interfering assembly of its own). Fails, not
+    skips, without FreeCAD in CI. (The STEP imports are the slow selection's.)"""
     import os
 
     from freecad_gui import find_freecad, run_freecad
@@ -149,17 +160,22 @@ def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
             pytest.fail("freecad or xvfb-run is missing in CI: .ci/run must install freecad "
                         "and xvfb")
         pytest.skip("freecad or xvfb-run not found (apt-get install freecad xvfb)")
-    out = reference_build[0]
-    folder = tmp_path_factory.mktemp("freecad-gui")
-    shot = {"width": 1200, "height": 900}
-    tasks = {
-        "document": {"kind": "document", "path": str(out / "assembly.FCStd"),
-                     "shots": [dict(shot, png=str(folder / "reference.png"))]},
-        "interfering": {"kind": "document", "path": str(interfering_assembly[3]),
-                        "shots": [dict(shot, png=str(folder / "interfering.png"), view="top",
-                                       focus="overlap_1", span_mm=3.0)]},
-    }
-    for name in ("flexspline", "circular_spline"):
-        tasks[f"{name}.brep"] = {"kind": "shape", "path": str(out / f"{name}.brep")}
-    results = run_freecad(list(tasks.values()), folder)
-    return dict(zip(tasks, results))
+
+    def session(folder):
+        out = reference_build[0]
+        interfering = request.getfixturevalue("interfering_assembly")
+        shot = {"width": 1200, "height": 900}
+        tasks = {
+            "document": {"kind": "document", "path": str(out / "assembly.FCStd"),
+                         "shots": [dict(shot, png=str(folder / "reference.png"))]},
+            "interfering": {"kind": "document", "path": str(interfering[3]),
+                            "shots": [dict(shot, png=str(folder / "interfering.png"),
+                                           view="top", focus="overlap_1", span_mm=3.0)]},
+        }
+        for name in ("flexspline", "circular_spline"):
+            tasks[f"{name}.brep"] = {"kind": "shape", "path": str(out / f"{name}.brep")}
+        results = dict(zip(tasks, run_freecad(list(tasks.values()), folder)))
+        results["interfering"]["written_overlaps"] = interfering[2].overlaps
+        return results
+
+    return made_once(tmp_path_factory, "freecad-gui", session)[1]

@@ -3,9 +3,9 @@
 Module 0.1 to 1.0 mm, z1 60 to 400 (z2 = z1 + 2), both wave-generator laws: the four corners
 of that range, the gear of the small-reducer preset and ten gears drawn with a fixed seed
 (module log-uniform, to 0.01 mm; z1 even).
-``DEFAULT_RUN`` names the two that the default test run designs with a short search (a search
-that meets the criteria early); tests/test_design_gears.py designs and builds all of them
-under ``-m slow`` and tests/benchmarks/design_gear_table.py prints the README's table.
+``DEFAULT_RUN`` names the two that the default test run designs with a short search and
+builds, every check of report.json passing; tests/test_design_gears.py designs and builds all
+of them under ``-m slow`` and tests/benchmarks/design_gear_table.py prints the README's table.
 """
 
 from __future__ import annotations
@@ -30,9 +30,13 @@ GEARS: tuple[tuple[float, int, str], ...] = (
     (0.1, 60, "cosine"), (1.0, 60, "ellipse"), (0.1, 400, "ellipse"), (1.0, 400, "cosine"),
     (0.2, 100, "ellipse"), *_drawn(10))
 
-#: The two gears the default run designs (indices into GEARS): m 0.2, z1 100, ellipse and
-#: m 0.79, z1 98, cosine (about 100 teeth; the search meets the criteria within 10 teeth).
-DEFAULT_RUN: tuple[int, ...] = (4, 10)
+#: The two gears the default run designs and builds, {index into GEARS: teeth the search
+#: judges}: the cheapest of the set to design and build (few teeth, small modules; measured
+#: 9 and 8 s a build, 15 and 12 s of CPU, at a load of 3 on 2 cores), one per law:
+#: m 0.2, z1 100, ellipse (a tooth near the paper's meets the criteria within 10 teeth) and
+#: m 0.35, z1 60, cosine (100 teeth, 4 s: the short, wide-arc start of 60-tooth gears; 80 do
+#: not meet them yet).
+DEFAULT_RUN: dict[int, int] = {4: 10, 12: 100}
 
 
 def overrides(gear: tuple[float, int, str]) -> list[str]:

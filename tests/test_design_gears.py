@@ -4,10 +4,11 @@ with every check of report.json passing.
 
 The design and build of every gear (the commands' defaults) run under ``-m slow``
 (.ci/run runs them): a build takes 15-100 s, past the default run's budget. The default run
-designs two of the gears with a short search (10 teeth judged; the search verifies its tooth
-with the build's sampling) and checks the written file, its gear, proportions and JSON.
-Each gear is designed (and built) once per session (a module-scoped fixture), in this
-process, as `strainwave design` and `strainwave build` run.
+designs the two cheapest gears of the set (``DEFAULT_RUN``) with a short search (10 and 100
+teeth judged; the search verifies its tooth with the build's sampling), builds them, and
+asserts the same: every check of report.json passing, the written file, its gear,
+proportions and JSON. Each gear is designed and built once per session (a module-scoped
+fixture), in this process, as `strainwave design` and `strainwave build` run.
 """
 
 from __future__ import annotations
@@ -29,26 +30,29 @@ def _id(gear) -> str:
     return f"m{module:g}-z{teeth}-{law}"
 
 
-#: (index into GEARS, quick): the quick designs of the default run, the full runs (slow).
-QUICK = [pytest.param((i, True), id=_id(GEARS[i]) + "-quick") for i in DEFAULT_RUN]
-FULL = [pytest.param((i, False), id=_id(g), marks=pytest.mark.slow) for i, g in enumerate(GEARS)]
+#: (index into GEARS, teeth judged or None for the command's default): the short searches of
+#: the default run, the full runs (slow).
+QUICK = [pytest.param((i, n), id=_id(GEARS[i]) + "-quick") for i, n in DEFAULT_RUN.items()]
+FULL = [pytest.param((i, None), id=_id(g), marks=pytest.mark.slow) for i, g in enumerate(GEARS)]
+#: The gear whose short search adds a backlash allowance (the --keep-flank-offset control).
+WITH_ALLOWANCE = next(g for g in GEARS if g[:2] == (0.79, 98))
 
 
 @pytest.fixture(scope="module")
 def designed(request, tmp_path_factory):
-    """(gear, folder, design run, build run or None): a quick run designs only."""
-    index, quick = request.param
+    """(gear, folder, design run, build run or None when the design failed)."""
+    index, evaluations = request.param
     folder = tmp_path_factory.mktemp(_id(GEARS[index]))
     design_file = folder / "designed.toml"
     design = run_cli("design", *overrides(GEARS[index]), "--json", "--output", design_file,
-                     *(["--evaluations", "10"] if quick else []))
+                     *(["--evaluations", str(evaluations)] if evaluations else []))
     build = None
-    if design.returncode == 0 and not quick:
+    if design.returncode == 0:
         build = run_cli("build", design_file, "--out", folder / "out")
     return GEARS[index], folder, design, build
 
 
-@pytest.mark.parametrize("designed", FULL, indirect=True)
+@pytest.mark.parametrize("designed", QUICK + FULL, indirect=True)
 def test_design_writes_a_file_that_builds_with_every_check_passing(designed):
     gear, folder, design, build = designed
     assert design.returncode == 0, design.stderr[-2000:]
@@ -96,15 +100,14 @@ def test_the_json_says_what_was_chosen_and_every_criterion(designed):
     assert f"{figures['backlash_max_um']:.3f} um" in text
 
 
-@pytest.mark.parametrize("designed", [q for q in QUICK if GEARS[q.values[0][0]][0] == 0.79],
-                         indirect=True)
-def test_keep_flank_offset_keeps_the_designs_offset(designed, tmp_path):
+def test_keep_flank_offset_keeps_the_designs_offset(tmp_path):
     """--keep-flank-offset: the CS flank offset stays as the design gives it (0). The
     control: the same gear's search without it adds a backlash allowance (0.07 um for
     m 0.79, z1 98 on a 10-tooth search)."""
-    gear, _, design, _ = designed
+    search = ("design", *overrides(WITH_ALLOWANCE), "--evaluations", "10")
+    design = run_cli(*search, "--json", "--output", tmp_path / "allowed.toml")
+    assert design.returncode == 0, design.stderr[-2000:]
     assert json.loads(design.stdout)["chosen"]["backlash_allowance_mm"] > 0.0
-    run = run_cli("design", *overrides(gear), "--evaluations", "10", "--keep-flank-offset",
-                  "--output", tmp_path / "kept.toml")
+    run = run_cli(*search, "--keep-flank-offset", "--output", tmp_path / "kept.toml")
     assert run.returncode == 0, run.stderr[-2000:]
     assert load_design(tmp_path / "kept.toml").circular_spline.flank_offset == 0.0
