@@ -1,8 +1,9 @@
 """The session's shared fixtures: what is computed once and read by many tests.
 
 The conjugate solutions of the reference gear (four (principle, method) combinations, each
-well under a second), its meshing analysis, and one `strainwave build` of it (one for all
-the xdist workers of a run, as the FreeCAD session: tests/worker_share.py).
+well under a second), its meshing analysis, and one `strainwave build` of it; the build, the
+interfering assembly and the FreeCAD session once for all the xdist workers of a run
+(tests/worker_share.py).
 
 The two solid builders of strainwave.cad.solids are memoised for the session (before any test
 module imports them): they are pure (frozen parameters and a layout in, a new solid out), and
@@ -96,28 +97,26 @@ def reference_build(tmp_path_factory):
     import time
 
     def build(root):
-        out = root / "out" / "reference"
+        out, picture = root / "out" / "reference", root / "pictures" / "parts.png"
         started = time.perf_counter()
         # --junit beside the output folder: tests/test_verify.py validates it.
         done = subprocess.run([sys.executable, "-m", "strainwave.export.cli", "build", "--out",
-                               str(out), "--picture", str(root / "pictures" / "parts.png"),
-                               "--junit", str(out.parent / "build-junit.xml")],
-                              capture_output=True, text=True, timeout=600)
+                               str(out), "--picture", str(picture), "--junit",
+                               str(out.parent / "build-junit.xml")], capture_output=True,
+                              text=True, timeout=600)
         seconds = time.perf_counter() - started
         assert done.returncode == 0, done.stderr[-3000:]
-        return {"args": done.args, "stdout": done.stdout, "stderr": done.stderr,
-                "seconds": seconds}
+        return out, picture, done, seconds
 
-    root, made = made_once(tmp_path_factory, "reference-build", build)
-    done = subprocess.CompletedProcess(made["args"], 0, made["stdout"], made["stderr"])
-    return root / "out" / "reference", root / "pictures" / "parts.png", done, made["seconds"]
+    return made_once(tmp_path_factory, "reference-build", build)
 
 
 @pytest.fixture(scope="session")
 def interfering_assembly(tmp_path_factory):
     """The reference gear with CS teeth 5 um too thick (circular_spline.flank_offset =
     -0.005): its parts, a 4-angle check, and assembly.step and assembly.FCStd written at
-    WG 7.5 deg (96 overlap solids): (parts, report, AssemblyFile, FCStd path)."""
+    WG 7.5 deg (96 overlap solids): (parts, report, AssemblyFile, FCStd path), made once per
+    run (for every xdist worker: tests/worker_share.py)."""
     import math
 
     from strainwave.cad.check import CheckSettings
@@ -130,27 +129,28 @@ def interfering_assembly(tmp_path_factory):
     from strainwave.export.interference_files import write_interference_assembly
     from strainwave.profiles import SolverParams
 
-    layout = drive_layout(REFERENCE_GEAR, active_cs_flank(REFERENCE_GEAR, SolverParams()),
-                          FlexsplineParams(), CircularSplineParams(flank_offset=-0.005))
-    parts = build_parts(layout)
-    report = interference_check(parts, CheckSettings.of(CheckParams(angles=4, volume_angles=1),
-                                                        ExportParams()))
-    folder = tmp_path_factory.mktemp("interfering-assembly")
-    written = write_interference_assembly(parts, report.settings, report.sweep,
-                                          folder / "assembly.step", angle=math.radians(7.5),
-                                          document=folder / "assembly.FCStd", name="thick")
-    return parts, report, written, folder / "assembly.FCStd"
+    def assemble(folder):
+        layout = drive_layout(REFERENCE_GEAR, active_cs_flank(REFERENCE_GEAR, SolverParams()),
+                              FlexsplineParams(), CircularSplineParams(flank_offset=-0.005))
+        parts = build_parts(layout)
+        report = interference_check(parts, CheckSettings.of(
+            CheckParams(angles=4, volume_angles=1), ExportParams()))
+        written = write_interference_assembly(parts, report.settings, report.sweep,
+                                              folder / "assembly.step",
+                                              angle=math.radians(7.5),
+                                              document=folder / "assembly.FCStd", name="thick")
+        return parts, report, written, folder / "assembly.FCStd"
+
+    return made_once(tmp_path_factory, "interfering-assembly", assemble)
 
 
 @pytest.fixture(scope="session")
-def freecad_session(reference_build, request, tmp_path_factory):
+def freecad_session(reference_build, interfering_assembly, tmp_path_factory):
     """ONE FreeCAD GUI session (tests/freecad_gui.py) per run (for every xdist worker:
     tests/worker_share.py) over the files FreeCAD users open with the default preferences:
     the reference build's assembly.FCStd and both BREP files, and the interfering
-    assembly.FCStd, with screenshots. {task name: the script's result}; the "interfering"
-    result also holds "written_overlaps", the red solids written into that document (so a
-    worker that reads the session needs no interfering assembly of its own). Fails, not
-    skips, without FreeCAD in CI. (The STEP imports are the slow selection's.)"""
+    assembly.FCStd, with screenshots. {task name: the script's result}; fails, not skips,
+    without FreeCAD in CI. (The STEP imports are the slow selection's.)"""
     import os
 
     from freecad_gui import find_freecad, run_freecad
@@ -163,19 +163,16 @@ def freecad_session(reference_build, request, tmp_path_factory):
 
     def session(folder):
         out = reference_build[0]
-        interfering = request.getfixturevalue("interfering_assembly")
         shot = {"width": 1200, "height": 900}
         tasks = {
             "document": {"kind": "document", "path": str(out / "assembly.FCStd"),
                          "shots": [dict(shot, png=str(folder / "reference.png"))]},
-            "interfering": {"kind": "document", "path": str(interfering[3]),
+            "interfering": {"kind": "document", "path": str(interfering_assembly[3]),
                             "shots": [dict(shot, png=str(folder / "interfering.png"),
                                            view="top", focus="overlap_1", span_mm=3.0)]},
         }
         for name in ("flexspline", "circular_spline"):
             tasks[f"{name}.brep"] = {"kind": "shape", "path": str(out / f"{name}.brep")}
-        results = dict(zip(tasks, run_freecad(list(tasks.values()), folder)))
-        results["interfering"]["written_overlaps"] = interfering[2].overlaps
-        return results
+        return dict(zip(tasks, run_freecad(list(tasks.values()), folder)))
 
-    return made_once(tmp_path_factory, "freecad-gui", session)[1]
+    return made_once(tmp_path_factory, "freecad-gui", session)

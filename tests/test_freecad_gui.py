@@ -93,11 +93,11 @@ def test_document_screenshot_shows_both_parts_and_no_red(freecad_session):
     assert pixels["overlap"] < 50          # negative control: nothing red in the reference
 
 
-def test_interfering_document_shows_red_overlap_solids(freecad_session):
-    result = freecad_session["interfering"]
-    objects = _objects(result)
+def test_interfering_document_shows_red_overlap_solids(freecad_session, interfering_assembly):
+    written = interfering_assembly[2]
+    objects = _objects(freecad_session["interfering"])
     overlaps = [o for label, o in objects.items() if label.startswith("overlap_")]
-    assert len(overlaps) == result["written_overlaps"] > 10
+    assert len(overlaps) == written.overlaps > 10
     for entry in overlaps:
         assert _colour(entry) == RED
         (solid,) = entry["solids"]

@@ -1,19 +1,20 @@
 """A session fixture's result made once for all pytest-xdist workers of a run.
 
 The default run is ``-n auto --dist loadfile``: each test file runs on one worker, and a
-session fixture is made once per worker. The reference build (25 s of CPU) and the FreeCAD
-GUI session (11 s, with the interfering assembly it opens, 14 s more) are used by files that
-land on both workers, so each was made twice. :func:`made_once` makes the result on the
-first worker that asks, under an exclusive lock (``fcntl.flock``) in the folder all workers
-of the run share, and keeps it there as JSON; a worker that asks later waits for the lock
-and reads it. Without xdist the folder is the session's own base temporary folder.
+session fixture is made once per worker. The reference build (25 s of CPU), the interfering
+assembly (13 s) and the FreeCAD GUI session (11 s) are used by files that land on both
+workers, so each was made twice. :func:`made_once` makes the result on the first worker
+that asks, under an exclusive lock (``fcntl.flock``) in the folder all workers of the run
+share, and keeps it there pickled (the solids too: build123d shapes pickle as BREP, 7 MB and
+0.1 s for both reference parts); a worker that asks later waits for the lock and reads it.
+Without xdist the folder is the session's own base temporary folder.
 """
 
 from __future__ import annotations
 
 import fcntl
-import json
 import os
+import pickle
 import shutil
 from pathlib import Path
 from typing import Any, Callable
@@ -28,23 +29,23 @@ def _run_root(tmp_path_factory) -> Path:
     return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
 
 
-def made_once(tmp_path_factory, name: str, make: Callable[[Path], Any]) -> tuple[Path, Any]:
-    """``(folder, make(folder))``, with ``make`` called once per run on an empty ``folder``
-    (``name`` under the run's shared root) and its JSON-serialisable result kept beside it.
+def made_once(tmp_path_factory, name: str, make: Callable[[Path], Any]) -> Any:
+    """``make(folder)``, called once per run on an empty ``folder`` (``name`` under the run's
+    shared root), its result pickled beside the folder for the other workers.
 
     A ``make`` that raises keeps nothing: the next worker that asks tries again (and fails
     its own tests the same way).
     """
     root = _run_root(tmp_path_factory)
-    folder, record = root / name, root / f"{name}.json"
+    folder, record = root / name, root / f"{name}.pickle"
     with (root / f"{name}.lock").open("w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)     # released when the file closes (or the worker dies)
         if record.exists():
-            return folder, json.loads(record.read_text(encoding="utf-8"))
+            return pickle.loads(record.read_bytes())
         shutil.rmtree(folder, ignore_errors=True)       # a failed attempt's leftovers
         folder.mkdir()
         result = make(folder)
-        staged = root / f"{name}.json.tmp"
-        staged.write_text(json.dumps(result), encoding="utf-8")
+        staged = root / f"{name}.pickle.tmp"
+        staged.write_bytes(pickle.dumps(result))
         staged.replace(record)
-        return folder, result
+        return result
