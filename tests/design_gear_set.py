@@ -32,7 +32,8 @@ GEARS: tuple[tuple[float, int, str], ...] = (
 
 #: The two gears the default run designs and builds, {index into GEARS: teeth the search
 #: judges}: the cheapest of the set to design and build (few teeth, small modules; measured
-#: 9 and 8 s a build, 15 and 12 s of CPU, at a load of 3 on 2 cores), one per law:
+#: 9 and 8 s a build, 15 and 12 s of CPU, at a load of 3 on 2 cores, where m 0.79 z1 98 and
+#: m 0.26 z1 148 took 17 and 15 s), one per law:
 #: m 0.2, z1 100, ellipse (a tooth near the paper's meets the criteria within 10 teeth) and
 #: m 0.35, z1 60, cosine (100 teeth, 4 s: the short, wide-arc start of 60-tooth gears; 80 do
 #: not meet them yet).
